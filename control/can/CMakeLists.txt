@@ -1,0 +1,1 @@
+# krhr_can: see README 'Code layout'.

@@ -1,0 +1,1 @@
+# krhr_canopen: see README 'Code layout'.

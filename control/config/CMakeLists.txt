@@ -1,0 +1,1 @@
+# krhr_config: see README 'Code layout'.

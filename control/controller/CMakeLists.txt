@@ -1,0 +1,1 @@
+# krhr_controller: see README 'Code layout'.

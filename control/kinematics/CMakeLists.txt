@@ -1,0 +1,1 @@
+# krhr_kinematics: see README 'Code layout'.

@@ -1,0 +1,1 @@
+# krhr_sim: see README 'Code layout'.

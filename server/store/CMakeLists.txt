@@ -1,0 +1,1 @@
+# krhr_store: see README 'Code layout'.
