@@ -18,15 +18,15 @@ enum class SendResult : std::uint8_t {
 
 // Conditions of the bus itself, as opposed to frames. Every one is reported, none ignored.
 enum class BusEventKind : std::uint8_t {
-  kTxQueueFull,     // a send was refused (ENOBUFS)
-  kRxOverflow,      // received frames were lost (socket or controller overrun)
-  kErrorWarning,    // error counters above the warning level (96)
-  kErrorPassive,    // error counters above 127
-  kBusOff,          // transmit error counter above 255
-  kBusRestarted,    // back to error-active after bus-off
-  kProtocolError,   // bit, form, stuff, CRC or ACK error
+  kTxQueueFull,    // a send was refused (ENOBUFS)
+  kRxOverflow,     // received frames were lost (socket or controller overrun)
+  kErrorWarning,   // error counters above the warning level (96)
+  kErrorPassive,   // error counters above 127
+  kBusOff,         // transmit error counter above 255
+  kBusRestarted,   // back to error-active after bus-off
+  kProtocolError,  // bit, form, stuff, CRC or ACK error
   kTransceiverError,
-  kNoAck,           // nobody acknowledged our frames (no node on the bus)
+  kNoAck,  // nobody acknowledged our frames (no node on the bus)
   kLostArbitration,
 };
 

@@ -20,6 +20,8 @@ inline constexpr std::uint8_t kMaxDlc = 8;
 
 // Worst-case bits on the wire for a frame with n data bytes, bit stuffing included
 // (11-bit identifier): 55 + 10 n. Used for every bus-load figure in krhr.
-constexpr int worst_case_frame_bits(int data_bytes) noexcept { return 55 + 10 * data_bytes; }
+constexpr int worst_case_frame_bits(int data_bytes) noexcept {
+  return 55 + 10 * data_bytes;
+}
 
 }  // namespace krhr::can

@@ -15,12 +15,18 @@ inline constexpr Mode kAllModes[] = {Mode::kDisabled, Mode::kHold,     Mode::kGu
 
 constexpr std::string_view to_string(Mode mode) noexcept {
   switch (mode) {
-    case Mode::kDisabled: return "disabled";
-    case Mode::kHold: return "hold";
-    case Mode::kGuide: return "guide";
-    case Mode::kJog: return "jog";
-    case Mode::kPlayback: return "playback";
-    case Mode::kFault: return "fault";
+    case Mode::kDisabled:
+      return "disabled";
+    case Mode::kHold:
+      return "hold";
+    case Mode::kGuide:
+      return "guide";
+    case Mode::kJog:
+      return "jog";
+    case Mode::kPlayback:
+      return "playback";
+    case Mode::kFault:
+      return "fault";
   }
   return "unknown";
 }

@@ -2,3 +2,12 @@
 # (samples, events, the SPSC ring). Header-only; the server side may use it.
 add_library(krhr_rt_types INTERFACE)
 target_include_directories(krhr_rt_types INTERFACE ${PROJECT_SOURCE_DIR})
+
+# krhr_rt: the loop, its clocks, real-time set-up and timing statistics.
+add_library(krhr_rt STATIC
+  control_loop.cpp
+  cycle_clock.cpp
+  realtime_setup.cpp
+)
+target_include_directories(krhr_rt PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(krhr_rt PUBLIC krhr_rt_types Threads::Threads PRIVATE krhr_build_flags)

@@ -11,8 +11,8 @@ namespace krhr::rt {
 // WebSocket `event` message). Fixed size and trivially copyable so that it crosses threads
 // through a lock-free queue without allocating.
 enum class EventKind : std::uint8_t {
-  kModeChange,      // name = new mode, text = "from -> to"
-  kFault,           // code = fault code, text = what happened
+  kModeChange,  // name = new mode, text = "from -> to"
+  kFault,       // code = fault code, text = what happened
   kFaultReset,
   kParamChange,     // name = parameter, old_value/new_value, text = unit
   kEmcy,            // code = CiA 301 error code, detail = node id, text = decoded
@@ -25,25 +25,35 @@ enum class EventKind : std::uint8_t {
 
 constexpr std::string_view to_string(EventKind kind) noexcept {
   switch (kind) {
-    case EventKind::kModeChange: return "mode_change";
-    case EventKind::kFault: return "fault";
-    case EventKind::kFaultReset: return "fault_reset";
-    case EventKind::kParamChange: return "param_change";
-    case EventKind::kEmcy: return "emcy";
-    case EventKind::kContact: return "contact";
-    case EventKind::kWarning: return "warning";
-    case EventKind::kOperatorAction: return "operator_action";
-    case EventKind::kDataGap: return "data_gap";
-    case EventKind::kDrive: return "drive";
+    case EventKind::kModeChange:
+      return "mode_change";
+    case EventKind::kFault:
+      return "fault";
+    case EventKind::kFaultReset:
+      return "fault_reset";
+    case EventKind::kParamChange:
+      return "param_change";
+    case EventKind::kEmcy:
+      return "emcy";
+    case EventKind::kContact:
+      return "contact";
+    case EventKind::kWarning:
+      return "warning";
+    case EventKind::kOperatorAction:
+      return "operator_action";
+    case EventKind::kDataGap:
+      return "data_gap";
+    case EventKind::kDrive:
+      return "drive";
   }
   return "unknown";
 }
 
 struct Event {
-  double t_s = 0;              // session time
+  double t_s = 0;  // session time
   EventKind kind = EventKind::kWarning;
-  std::int32_t code = 0;       // fault code, EMCY code, ...
-  std::uint32_t detail = 0;    // node id, lost count, waypoint index, ...
+  std::int32_t code = 0;     // fault code, EMCY code, ...
+  std::uint32_t detail = 0;  // node id, lost count, waypoint index, ...
   double old_value = 0;
   double new_value = 0;
   std::array<char, 32> name{};   // NUL-terminated

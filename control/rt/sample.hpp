@@ -14,13 +14,13 @@ struct LegMarginsSample {
 };
 
 struct Sample {
-  double t_s = 0;          // time since the session started
-  std::uint64_t seq = 0;   // control cycle number
+  double t_s = 0;         // time since the session started
+  std::uint64_t seq = 0;  // control cycle number
   controller::Mode mode = controller::Mode::kDisabled;
-  std::array<double, 9> theta_rad{};       // th_11, th_12, th_13, th_21, ...
+  std::array<double, 9> theta_rad{};  // th_11, th_12, th_13, th_21, ...
   std::array<double, 9> theta_dot_rad_s{};
-  std::array<double, 9> torque_Nm{};       // commanded torque
-  std::array<double, 3> p_m{};             // platform position in the base frame
+  std::array<double, 9> torque_Nm{};  // commanded torque
+  std::array<double, 3> p_m{};        // platform position in the base frame
   std::array<double, 4> quat_wxyz{1, 0, 0, 0};
   double gripper_opening_m = 0;
   double gripper_offset_m = 0;
@@ -28,8 +28,8 @@ struct Sample {
   double platform_inv_cond = 0;
   double platform_sigma_min = 0;
   std::array<LegMarginsSample, 3> leg_margins{};
-  double latency_us = 0;   // wake-up latency of this cycle
-  double compute_us = 0;   // compute time of this cycle
+  double latency_us = 0;  // wake-up latency of this cycle
+  double compute_us = 0;  // compute time of this cycle
 };
 
 }  // namespace krhr::rt
