@@ -1,1 +1,7 @@
-# Tests of the app module.
+# Tests of the krhr binary's subcommands: run the built binary as a subprocess.
+foreach(name kin_command_test workspace_command_test)
+  krhr_add_gtest(NAME ${name} SOURCES ${name}.cpp LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  add_dependencies(${name} krhr)
+endforeach()

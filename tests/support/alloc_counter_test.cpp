@@ -17,7 +17,8 @@ TEST(AllocationCounter, CountsEveryHeapAllocationOfThisThread) {
 TEST(AllocationCounter, SeesNoAllocationWhenWorkStaysOnTheStack) {
   krhr::test::AllocationCounter counter;
   std::array<double, 64> a{};
-  for (std::size_t i = 0; i < a.size(); ++i) a[i] = static_cast<double>(i) * 0.5;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    a[i] = static_cast<double>(i) * 0.5;
   EXPECT_EQ(counter.allocations(), 0u);
   EXPECT_DOUBLE_EQ(a[10], 5.0);
 }
