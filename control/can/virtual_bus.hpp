@@ -39,6 +39,13 @@ using FrameHook = std::function<HookDecision(const CanFrame&)>;
 // filters. Every frame is accounted with its worst-case bit time (55 + 10 n bits); the bus
 // reports its load over a window. After set-up nothing allocates: queues are fixed-capacity,
 // and a full receive queue loses the frame and reports kRxOverflow on that port.
+//
+// Not thread-safe: the bus, its ports and its nodes are used from one thread (the simulation
+// is deterministic because of it). Delivery is synchronous: when send() returns, every port
+// has the frame queued and every node has seen it, together with everything the nodes sent in
+// answer (in FIFO order). On a port, wait_readable() never waits; it tells whether a frame is
+// queued. Port events merge consecutive events of one kind; their `detail` counts them.
+// A frame's bits are counted when it goes on the wire (a delayed frame: when it is delivered).
 class VirtualBus {
  public:
   struct Options {
@@ -76,6 +83,10 @@ class VirtualBus {
   [[nodiscard]] std::uint64_t total_frames() const noexcept;
   // Bits put on the bus since the previous call, divided by what the bitrate allows in `window`.
   [[nodiscard]] double take_load(std::chrono::nanoseconds window) noexcept;
+
+  // Frames that never reached the wire for a reason of the bus itself: sent by a node while
+  // bus-off or malformed, or refused because an internal (pending or delay) queue was full.
+  [[nodiscard]] std::uint64_t lost_frames() const noexcept;
 
  private:
   struct Impl;
