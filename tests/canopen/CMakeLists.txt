@@ -1,1 +1,15 @@
-# Tests of the canopen module.
+# Tests of the canopen module (and of the `drives` configuration section it reads).
+krhr_add_gtest(NAME canopen_units_test SOURCES units_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_nmt_test SOURCES nmt_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_sdo_abort_test SOURCES sdo_abort_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_sdo_client_test SOURCES sdo_client_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_pdo_config_test SOURCES pdo_config_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_heartbeat_test SOURCES heartbeat_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_emcy_test SOURCES emcy_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_cia402_state_test SOURCES cia402_state_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_cia402_drive_test SOURCES cia402_drive_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_drive_set_test SOURCES drive_set_test.cpp
+               LIBS krhr_canopen krhr_alloc_counter)
+krhr_add_gtest(NAME canopen_bring_up_test SOURCES bring_up_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME canopen_bus_plan_test SOURCES bus_plan_test.cpp LIBS krhr_canopen)
+krhr_add_gtest(NAME drives_config_test SOURCES drives_config_test.cpp LIBS krhr_drives_config)
