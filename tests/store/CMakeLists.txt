@@ -1,1 +1,17 @@
 # Tests of the store module.
+krhr_add_gtest(NAME store_database_test SOURCES database_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_migrations_test SOURCES migrations_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_database_path_test SOURCES database_path_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_sample_columns_test SOURCES sample_columns_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_log_rate_filter_test SOURCES log_rate_filter_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_min_max_decimator_test SOURCES min_max_decimator_test.cpp
+               LIBS krhr_store)
+krhr_add_gtest(NAME store_batch_writer_test SOURCES batch_writer_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_session_writer_test SOURCES session_writer_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_crash_recovery_test SOURCES crash_recovery_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_session_store_test SOURCES session_store_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_sample_queries_test SOURCES sample_queries_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_csv_export_test SOURCES csv_export_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_retention_test SOURCES retention_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_program_store_test SOURCES program_store_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_session_report_test SOURCES session_report_test.cpp LIBS krhr_store)

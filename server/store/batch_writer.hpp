@@ -1,0 +1,74 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "control/rt/event.hpp"
+#include "control/rt/sample.hpp"
+#include "server/store/database.hpp"
+#include "server/store/role.hpp"
+#include "server/store/statement.hpp"
+#include "server/store/writer_items.hpp"
+
+namespace krhr::store {
+
+struct PendingEvent {
+  rt::Event event;
+  Role role = Role::kSystem;
+};
+
+// What the SessionWriter collected since its last commit.
+struct Batch {
+  std::vector<rt::Sample> samples;  // already decimated to log_hz
+  std::vector<PendingEvent> events;
+  std::vector<ParamChange> param_changes;
+  std::vector<BlackBox> black_boxes;
+
+  [[nodiscard]] bool empty() const noexcept {
+    return samples.empty() && events.empty() && param_changes.empty() && black_boxes.empty();
+  }
+  void clear() noexcept {
+    samples.clear();
+    events.clear();
+    param_changes.clear();
+    black_boxes.clear();
+  }
+};
+
+// Writes batches of one session on its own connection, each in one transaction with prepared
+// statements, and checkpoints the WAL (automatic checkpoints are off on every store connection).
+class BatchWriter {
+ public:
+  // The session must exist (NotFoundError) and be running (ConflictError).
+  BatchWriter(const std::filesystem::path& file, std::int64_t session_id);
+  BatchWriter(const BatchWriter&) = delete;
+  BatchWriter& operator=(const BatchWriter&) = delete;
+
+  // All of `batch` or nothing (StoreError; the database is then as before).
+  void write(const Batch& batch);
+  void record_log_hz(double log_hz);
+
+  enum class Checkpoint { kPassive, kTruncate };
+  // Copies the WAL into the database; kTruncate also empties the WAL file but only if no
+  // reader is in the way (it never waits). Returns false if it could not complete.
+  bool checkpoint(Checkpoint mode);
+  // Bytes in the WAL after the last commit (0 once a checkpoint let the WAL restart).
+  [[nodiscard]] std::uint64_t wal_bytes() const noexcept { return wal_frames_ * frame_bytes_; }
+
+ private:
+  static int on_wal_commit(void* self, sqlite3* db, const char* schema, int frames);
+
+  std::int64_t session_id_;
+  Database db_;
+  std::uint64_t frame_bytes_ = 0;
+  std::uint64_t wal_frames_ = 0;
+  Statement insert_sample_;
+  Statement insert_event_;
+  Statement insert_param_;
+  Statement insert_box_;
+  Statement insert_box_sample_;
+  Statement update_session_;
+};
+
+}  // namespace krhr::store

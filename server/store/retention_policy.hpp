@@ -1,0 +1,20 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace krhr::store {
+
+// How much session history to keep. Whole sessions go, oldest first; the running one never.
+struct RetentionPolicy {
+  std::uint64_t max_total_bytes = 0;  // database pages in use; 0 = no limit
+  double max_age_days = 0;            // by end time; 0 = no limit
+};
+
+struct RetentionResult {
+  std::vector<std::int64_t> deleted_sessions;  // oldest first
+  std::uint64_t bytes_before = 0;
+  std::uint64_t bytes_after = 0;
+};
+
+}  // namespace krhr::store

@@ -1,0 +1,99 @@
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "control/rt/sample.hpp"
+#include "server/store/database.hpp"
+#include "server/store/end_reason.hpp"
+#include "server/store/program.hpp"
+#include "server/store/retention_policy.hpp"
+#include "server/store/sample_series.hpp"
+#include "server/store/session_records.hpp"
+
+namespace krhr::store {
+
+// The session store: sessions and their recorded data, programs, retention, the review
+// queries and the CSV export, over one SQLite connection (the samples themselves are written by
+// a SessionWriter on its own connection). Opening migrates the schema (see migrate()).
+//
+// Not thread-safe, like the connection under it: use one SessionStore per thread. Several may
+// open the same file at once; WAL lets them read while the writer writes.
+//
+// Errors: BadRequestError (400), NotFoundError (404), ConflictError (409), SchemaVersionError,
+// StoreError for everything else (store_error.hpp).
+class SessionStore {
+ public:
+  explicit SessionStore(const std::filesystem::path& file);
+
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return db_.path(); }
+  // The connection, for plain SQL (tools, tests).
+  [[nodiscard]] Database& database() noexcept { return db_; }
+
+  // --- sessions (session_store.cpp) ---
+  // Closes sessions left open by a crash (see close_crashed_sessions()), then starts a new one.
+  std::int64_t begin_session(std::string_view software_version, std::string_view config_json,
+                             double sample_rate_hz);
+  void end_session(std::int64_t id, EndReason reason);
+  void set_notes(std::int64_t id, std::string_view notes);
+  // Deletes a session with all its data. Refused (ConflictError) for a running session.
+  void delete_session(std::int64_t id);
+  // Marks every session still open as `crashed`, ended at the time of its last sample (or its
+  // start). Returns how many. begin_session() does this first.
+  int close_crashed_sessions();
+
+  // --- retention (session_retention.cpp) ---
+  RetentionResult apply_retention(
+      const RetentionPolicy& policy,
+      std::chrono::system_clock::time_point now = std::chrono::system_clock::now());
+  // Bytes of the database's pages in use (free pages, kept for reuse, not counted).
+  [[nodiscard]] std::uint64_t used_bytes();
+
+  // --- review (session_queries.cpp) ---
+  // page >= 1, 1 <= per_page <= 1000.
+  [[nodiscard]] SessionPage list_sessions(int page, int per_page);
+  [[nodiscard]] SessionDetails session(std::int64_t id);
+  [[nodiscard]] std::vector<EventRecord> events(std::int64_t id);
+  [[nodiscard]] std::vector<ParamChangeRecord> param_changes(std::int64_t id);
+  [[nodiscard]] std::vector<BlackBoxRecord> black_boxes(std::int64_t id);
+  [[nodiscard]] std::vector<rt::Sample> black_box_samples(std::int64_t black_box_id);
+
+  // --- samples (sample_queries.cpp) ---
+  // Samples with from_t <= t <= to_t (infinite bounds allowed) of the field groups named
+  // (field_groups.hpp; none = all), min/max-decimated to at most max_points rows when there
+  // are more (0 = no limit; otherwise >= 2). See MinMaxDecimator.
+  [[nodiscard]] SampleSeries samples(std::int64_t id, double from_t, double to_t,
+                                     std::span<const std::string> fields, std::size_t max_points);
+  // The same selection at full stored rate as CSV, one line (with '\n') per call of `line`:
+  // a header with units ("t [s]", "p_x [m]", ...), then rows with numbers as %.17g.
+  void export_csv(std::int64_t id, double from_t, double to_t, std::span<const std::string> fields,
+                  const std::function<void(std::string_view line)>& line);
+  void export_csv(std::int64_t id, double from_t, double to_t, std::span<const std::string> fields,
+                  std::ostream& out);
+
+  // --- programs (program_store.cpp) ---
+  // Creates the program or replaces its waypoints, atomically. Returns its id.
+  std::int64_t save_program(std::string_view name, std::span<const Waypoint> waypoints);
+  [[nodiscard]] Program load_program(std::string_view name);
+  [[nodiscard]] std::vector<ProgramSummary> list_programs();
+  void delete_program(std::string_view name);
+  void rename_program(std::string_view from, std::string_view to);
+
+ private:
+  void require_session(std::int64_t id);
+  [[nodiscard]] std::string now_text() const;
+
+  Database db_;
+  std::optional<std::int64_t> running_;  // begun here and not yet ended
+};
+
+}  // namespace krhr::store

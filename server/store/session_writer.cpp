@@ -1,0 +1,253 @@
+#include "server/store/session_writer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "server/store/store_error.hpp"
+
+namespace krhr::store {
+
+namespace {
+constexpr std::size_t kMaxPendingBlackBoxes = 16;
+// stop() gives up draining after this many failed commits, or after this many batches if the
+// producer has not stopped.
+constexpr int kFinalAttempts = 3;
+constexpr int kFinalBatches = 64;
+
+const WriterOptions& checked(const WriterOptions& options) {
+  if (!(std::isfinite(options.log_hz) && options.log_hz >= 0)) {
+    throw BadRequestError("writer log_hz must be >= 0 Hz (0 = every cycle), not " +
+                          std::to_string(options.log_hz));
+  }
+  if (options.period.count() <= 0) {
+    throw BadRequestError("writer period must be > 0 ms, not " +
+                          std::to_string(options.period.count()));
+  }
+  return options;
+}
+
+Role role_of(rt::EventKind kind) {
+  return kind == rt::EventKind::kOperatorAction ? Role::kOperator : Role::kSystem;
+}
+
+PendingEvent data_gap(double t_s, std::string_view ring, std::uint64_t lost) {
+  PendingEvent gap;
+  gap.event.t_s = t_s;
+  gap.event.kind = rt::EventKind::kDataGap;
+  gap.event.detail = static_cast<std::uint32_t>(
+      std::min<std::uint64_t>(lost, std::numeric_limits<std::uint32_t>::max()));
+  gap.event.set_name(ring);
+  gap.event.set_text(std::to_string(lost) + " lost: the " + std::string(ring) + " was full");
+  return gap;
+}
+
+template <typename T>
+void append(std::vector<T>& to, std::vector<T>& from) {
+  to.insert(to.end(), std::make_move_iterator(from.begin()), std::make_move_iterator(from.end()));
+  from.clear();
+}
+
+// Drops the oldest items beyond `limit`; returns how many.
+template <typename T>
+std::size_t trim_oldest(std::vector<T>& items, std::size_t limit) {
+  if (items.size() <= limit) return 0;
+  const std::size_t excess = items.size() - limit;
+  items.erase(items.begin(), items.begin() + static_cast<std::ptrdiff_t>(excess));
+  return excess;
+}
+}  // namespace
+
+SessionWriter::SessionWriter(const std::filesystem::path& file, std::int64_t session_id,
+                             rt::SpscRing<rt::Sample>& samples, rt::SpscRing<rt::Event>& events,
+                             WriterOptions options)
+    : sample_ring_(samples),
+      event_ring_(events),
+      options_(checked(options)),
+      out_(file, session_id),
+      filter_(options_.log_hz),
+      samples_dropped_seen_(samples.dropped()),
+      events_dropped_seen_(events.dropped()),
+      last_checkpoint_(std::chrono::steady_clock::now()) {
+  out_.record_log_hz(options_.log_hz);
+  batch_.samples.reserve(samples.capacity());
+}
+
+SessionWriter::~SessionWriter() {
+  try {
+    stop();
+  } catch (...) {  // NOLINT(bugprone-empty-catch): nothing left to report to from a destructor
+  }
+}
+
+void SessionWriter::start() {
+  if (thread_.joinable()) return;
+  {
+    const std::lock_guard lock(wake_mutex_);
+    stopping_ = false;
+  }
+  thread_ = std::thread([this] { run(); });
+}
+
+void SessionWriter::stop() {
+  {
+    const std::lock_guard lock(wake_mutex_);
+    stopping_ = true;
+  }
+  if (thread_.joinable()) {
+    wake_.notify_all();
+    thread_.join();
+  } else {
+    run();  // not started: drain on the calling thread (stopping_ makes run() skip its loop)
+  }
+}
+
+void SessionWriter::submit(ParamChange change) {
+  const std::lock_guard lock(queue_mutex_);
+  queue_.param_changes.push_back(std::move(change));
+}
+
+void SessionWriter::submit(BlackBox box) {
+  const std::lock_guard lock(queue_mutex_);
+  queue_.black_boxes.push_back(std::move(box));
+}
+
+void SessionWriter::submit(const rt::Event& event, Role role) {
+  const std::lock_guard lock(queue_mutex_);
+  queue_.events.push_back({event, role});
+}
+
+void SessionWriter::note_drops() {
+  std::uint64_t samples_lost = 0, events_lost = 0;
+  if (const auto dropped = sample_ring_.dropped(); dropped > samples_dropped_seen_) {
+    samples_lost = dropped - samples_dropped_seen_;
+    samples_dropped_seen_ = dropped;
+    batch_.events.push_back(data_gap(last_t_, "sample ring", samples_lost));
+  }
+  if (const auto dropped = event_ring_.dropped(); dropped > events_dropped_seen_) {
+    events_lost = dropped - events_dropped_seen_;
+    events_dropped_seen_ = dropped;
+    batch_.events.push_back(data_gap(last_t_, "event ring", events_lost));
+  }
+  if (samples_lost + events_lost > 0) {
+    const std::lock_guard lock(stats_mutex_);
+    stats_.samples_lost += samples_lost;
+    stats_.events_lost += events_lost;
+  }
+}
+
+void SessionWriter::collect() {
+  // At most one ring's worth per batch, so a producer faster than SQLite cannot keep a batch
+  // open for ever.
+  std::uint64_t received = 0;
+  rt::Sample sample;
+  for (std::size_t i = 0; i < sample_ring_.capacity() && sample_ring_.pop(sample); ++i) {
+    ++received;
+    if (std::isfinite(sample.t_s)) last_t_ = sample.t_s;
+    if (filter_.keep(sample.t_s)) batch_.samples.push_back(sample);
+  }
+  rt::Event event;
+  for (std::size_t i = 0; i < event_ring_.capacity() && event_ring_.pop(event); ++i) {
+    batch_.events.push_back({event, role_of(event.kind)});
+  }
+  note_drops();
+  {
+    const std::lock_guard lock(queue_mutex_);
+    append(batch_.events, queue_.events);
+    append(batch_.param_changes, queue_.param_changes);
+    append(batch_.black_boxes, queue_.black_boxes);
+  }
+  const std::lock_guard lock(stats_mutex_);
+  stats_.samples_received += received;
+}
+
+std::size_t SessionWriter::write_batch() {
+  collect();
+  if (batch_.empty()) {
+    if (wal_dirty_ && out_.checkpoint(BatchWriter::Checkpoint::kTruncate)) wal_dirty_ = false;
+    return 0;
+  }
+  const auto started = std::chrono::steady_clock::now();
+  try {
+    out_.write(batch_);
+  } catch (const std::exception& e) {
+    const std::size_t samples_lost = trim_oldest(batch_.samples, options_.max_pending_samples);
+    const std::size_t events_lost = trim_oldest(batch_.events, options_.max_pending_samples);
+    trim_oldest(batch_.black_boxes, kMaxPendingBlackBoxes);
+    if (samples_lost > 0) batch_.events.push_back(data_gap(last_t_, "store", samples_lost));
+    const std::lock_guard lock(stats_mutex_);
+    ++stats_.failed_batches;
+    stats_.samples_lost += samples_lost;
+    stats_.events_lost += events_lost;
+    stats_.last_error = e.what();
+    return 0;
+  }
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const std::size_t written = batch_.samples.size();
+  {
+    const std::lock_guard lock(stats_mutex_);
+    ++stats_.batches;
+    stats_.samples_written += written;
+    stats_.events_written += batch_.events.size();
+    stats_.param_changes_written += batch_.param_changes.size();
+    stats_.black_boxes_written += batch_.black_boxes.size();
+    stats_.max_batch_s = std::max(stats_.max_batch_s, elapsed_s);
+  }
+  batch_.clear();
+  wal_dirty_ = true;
+  const auto now = std::chrono::steady_clock::now();
+  if (out_.wal_bytes() >= options_.checkpoint_wal_bytes ||
+      now - last_checkpoint_ >= options_.checkpoint_period) {
+    out_.checkpoint(BatchWriter::Checkpoint::kPassive);
+    last_checkpoint_ = now;
+  }
+  return written;
+}
+
+void SessionWriter::run() {
+  const auto guarded_batch = [this] {
+    try {
+      write_batch();
+    } catch (const std::exception& e) {
+      const std::lock_guard lock(stats_mutex_);
+      stats_.last_error = e.what();
+    }
+  };
+  auto next = std::chrono::steady_clock::now() + options_.period;
+  std::unique_lock lock(wake_mutex_);
+  while (!stopping_) {
+    if (wake_.wait_until(lock, next, [this] { return stopping_; })) break;
+    lock.unlock();
+    guarded_batch();
+    next = std::max(next + options_.period, std::chrono::steady_clock::now());
+    lock.lock();
+  }
+  lock.unlock();
+  // Final drain: until the rings, the queue and the pending batch are empty.
+  int failures = 0;
+  for (int round = 0; round < kFinalBatches && failures < kFinalAttempts; ++round) {
+    const std::uint64_t failed_before = stats().failed_batches;
+    guarded_batch();
+    if (stats().failed_batches != failed_before) {
+      ++failures;
+      continue;
+    }
+    bool queued = false;
+    {
+      const std::lock_guard queue_lock(queue_mutex_);
+      queued = !queue_.empty();
+    }
+    if (batch_.empty() && !queued && sample_ring_.size() == 0 && event_ring_.size() == 0) break;
+  }
+  guarded_batch();  // an empty batch: truncates the WAL if it can
+}
+
+WriterStats SessionWriter::stats() const {
+  const std::lock_guard lock(stats_mutex_);
+  return stats_;
+}
+
+}  // namespace krhr::store
