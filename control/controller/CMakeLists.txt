@@ -1,1 +1,9 @@
-# krhr_controller: see README 'Code layout'.
+# krhr_controller: modes, hand-guiding law, redundancy, gravity, safety supervisor.
+add_library(krhr_controller STATIC
+  beta3_policy.cpp
+  controller.cpp
+  params.cpp
+  safety_walls.cpp
+)
+target_include_directories(krhr_controller PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(krhr_controller PUBLIC krhr_kinematics krhr_rt_types PRIVATE krhr_build_flags)

@@ -11,3 +11,12 @@ add_library(krhr_rt STATIC
 )
 target_include_directories(krhr_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr_rt PUBLIC krhr_rt_types Threads::Threads PRIVATE krhr_build_flags)
+
+# krhr_station: the control side assembled (drives, simulation, controller, loop, channels).
+add_library(krhr_station STATIC
+  station.cpp
+  station_task.cpp
+)
+target_include_directories(krhr_station PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(krhr_station PUBLIC krhr_rt krhr_controller krhr_canopen krhr_sim
+                                          krhr_drives_config PRIVATE krhr_build_flags)

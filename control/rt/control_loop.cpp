@@ -35,7 +35,8 @@ void ControlLoop::run_one(Nanos& next_deadline, Nanos& previous_wake) noexcept {
   const Nanos done = clock_.now();
 
   timing_.latency.add(info.latency_us);
-  timing_.compute.add(static_cast<double>((done - wake).count()) * 1e-3);
+  timing_.last_compute_us = static_cast<double>((done - wake).count()) * 1e-3;
+  timing_.compute.add(timing_.last_compute_us);
   if (timing_.cycles > 0)
     timing_.period.add(static_cast<double>((wake - previous_wake).count()) * 1e-3);
   ++timing_.cycles;

@@ -61,6 +61,7 @@ struct LoopTiming {
   MicrosHistogram latency;     // wake-up latency: actual wake-up minus deadline
   MicrosHistogram compute;     // time spent in the cycle
   MicrosHistogram period;      // time between consecutive wake-ups
+  double last_compute_us = 0;  // compute time of the latest finished cycle
 };
 
 }  // namespace krhr::rt

@@ -1,11 +1,112 @@
+// `krhr [serve]`: the station. Loads the configuration, sets up the control side (simulated
+// robot unless --can is given), runs it on a real-time thread until --duration has passed or
+// SIGINT/SIGTERM arrives, then stops motion, disables the drives and exits 0.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <iostream>
+#include <thread>
 
+#include "control/config/controller_config.hpp"
+#include "control/config/drives_config.hpp"
+#include "control/config/robot_config.hpp"
+#include "control/config/sim_config.hpp"
+#include "control/rt/station.hpp"
 #include "server/app/commands.hpp"
+#include "server/app/config_location.hpp"
+#include "server/app/station_options.hpp"
 
 namespace krhr::app {
-// Interim: replaced by the station (control loop + server) in this session.
-int run_station(std::span<const std::string_view>) {
-  std::cerr << "krhr serve: not built yet\n";
-  return 1;
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+rt::StationSettings settings_from(const StationOptions& o, const std::string& config_path) {
+  const config::RobotConfig robot = config::load_robot_config(config_path);
+  rt::StationSettings s;
+  s.geometry = robot.geometry;
+  s.drives = config::parse_drives_config(robot.raw, config_path);
+  s.physics = config::sim_params_from_document(robot.raw, config_path);
+  s.controller = config::controller_config_from_document(robot.raw, config_path);
+  s.can_interfaces = o.can_buses;
+  s.can_trace_path = o.can_trace_path;
+  s.realtime.priority = o.rt_priority;
+  s.realtime.cpu = o.cpu;
+  s.allow_non_rt = o.allow_non_rt;
+  if (!o.start_mode.empty()) {
+    s.start_mode = o.start_mode == "hold" ? controller::Mode::kHold : controller::Mode::kDisabled;
+  }
+  return s;
 }
+
+void print_state(const rt::StateSnapshot& s) {
+  std::printf(
+      "t=%8.3f s  mode=%-8s p=[%+.4f %+.4f %+.4f] m  q=[%+.4f %+.4f %+.4f %+.4f]  "
+      "gripper=%.4f m  margin=%.3f\n",
+      s.t_s, controller::to_string(s.mode).data(), s.p[0], s.p[1], s.p[2], s.quat_wxyz[0],
+      s.quat_wxyz[1], s.quat_wxyz[2], s.quat_wxyz[3], s.gripper_opening_m, s.worst_margin);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int run_station(std::span<const std::string_view> args) {
+  StationOptions options;
+  try {
+    options = parse_station_options(args);
+  } catch (const UsageError& e) {
+    std::cerr << "krhr: " << e.what() << "\n\n" << station_usage();
+    return 2;
+  }
+  if (options.help) {
+    std::cout << station_usage();
+    return 0;
+  }
+  const std::string config_path = options.config_path.empty()
+                                      ? locate_data_path("config/robot.json").string()
+                                      : options.config_path;
+  rt::StationSettings settings = settings_from(options, config_path);
+  rt::Station station(std::move(settings));
+  std::cout << "krhr " << KRHR_VERSION << ": " << (station.simulated() ? "simulated" : "real")
+            << " robot, " << station.settings().drives.rate_hz << " Hz, config " << config_path
+            << "\n"
+            << canopen::format_bus_plan(station.bus_plan());
+  for (const auto& line : station.bring_up_report().lines) std::cout << "  " << line << "\n";
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto started = station.start();
+  if (!started.realtime.message.empty()) {
+    std::cerr << "krhr: warning: real-time set-up incomplete: " << started.realtime.message
+              << (station.simulated() ? " (continuing: simulation)" : "") << "\n";
+  }
+  if (!started.started) {
+    std::cerr << "krhr: refusing to run real drives without real-time scheduling "
+                 "(give --allow-non-rt to override)\n";
+    return 1;
+  }
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const double print_period = options.print_hz > 0 ? 1.0 / options.print_hz : 0.0;
+  double next_print = 0.0;
+  while (!g_stop.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const double elapsed = std::chrono::duration<double>(clock::now() - t0).count();
+    if (print_period > 0 && elapsed >= next_print) {
+      print_state(station.channels().state.load());
+      next_print += print_period;
+    }
+    if (options.duration_s && elapsed >= *options.duration_s) break;
+  }
+  station.shutdown();
+  const rt::StateSnapshot last = station.channels().state.load();
+  print_state(last);
+  std::cout << "krhr: stopped after " << last.timing.cycles << " cycles, " << last.timing.overruns
+            << " overruns, wake-up latency p99 " << last.timing.latency_p99_us << " us, max "
+            << last.timing.latency_max_us << " us\n";
+  return 0;
+}
+
 }  // namespace krhr::app

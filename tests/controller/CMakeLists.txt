@@ -1,1 +1,3 @@
-# Tests of the controller module.
+krhr_add_gtest(NAME controller_unit_test
+               SOURCES reference_update_test.cpp params_test.cpp beta3_policy_test.cpp
+               LIBS krhr_controller)

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+
+#include "control/controller/mode.hpp"
+#include "control/controller/params.hpp"
+
+namespace krhr::controller {
+
+// A request to the control thread. Validated for syntax and ranges by the sender (server) and
+// again, against the controller's state, by the control thread. Fixed size: it crosses threads
+// through a lock-free ring.
+enum class CommandKind : std::uint8_t {
+  kSetMode,      // mode
+  kResetFault,
+  kEstop,
+  kSetParam,     // param, value
+  kGripper,      // value = opening [m] (open/close are min/max)
+  kSimHand,      // vec = force [N] + torque [N m] (base, at the platform origin), or spring
+  kSimHandSpring,  // vec[0..2] = target p, quat = target orientation
+  kSimHandRelease,
+  kShutdown,     // the station stops: motion to rest, drives disabled (also from fault)
+};
+
+struct Command {
+  CommandKind kind = CommandKind::kEstop;
+  std::uint64_t id = 0;   // echoed in the result
+  Mode mode = Mode::kHold;
+  ParamId param = ParamId::kCount;
+  double value = 0;
+  std::array<double, 6> vec{};
+  std::array<double, 4> quat_wxyz{1, 0, 0, 0};
+};
+
+enum class CommandStatus : std::uint8_t {
+  kOk,
+  kRefused,  // not allowed now (e.g. guide from fault); reason in `message`
+  kInvalid,  // bad argument; `field` names it
+};
+
+struct CommandResult {
+  std::uint64_t id = 0;
+  CommandStatus status = CommandStatus::kOk;
+  std::array<char, 24> field{};
+  std::array<char, 120> message{};
+
+  void set(CommandStatus s, std::string_view field_name, std::string_view text) noexcept {
+    status = s;
+    copy(field, field_name);
+    copy(message, text);
+  }
+  [[nodiscard]] std::string_view field_view() const noexcept { return field.data(); }
+  [[nodiscard]] std::string_view message_view() const noexcept { return message.data(); }
+
+ private:
+  template <std::size_t N>
+  static void copy(std::array<char, N>& dst, std::string_view s) noexcept {
+    const std::size_t n = s.size() < N - 1 ? s.size() : N - 1;
+    std::memcpy(dst.data(), s.data(), n);
+    dst[n] = '\0';
+  }
+};
+
+}  // namespace krhr::controller

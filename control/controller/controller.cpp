@@ -1,0 +1,360 @@
+#include "control/controller/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "control/controller/reference_update.hpp"
+#include "control/kinematics/statics.hpp"
+
+namespace krhr::controller {
+namespace {
+
+bool is_motion_mode(Mode m) noexcept {
+  return m == Mode::kHold || m == Mode::kGuide || m == Mode::kJog || m == Mode::kPlayback;
+}
+
+rt::Event make_event(rt::EventKind kind, double t_s) noexcept {
+  rt::Event e;
+  e.kind = kind;
+  e.t_s = t_s;
+  return e;
+}
+
+}  // namespace
+
+Controller::Controller(const kin::Geometry& geometry, const ControllerConfig& config)
+    : geometry_(geometry), config_(config), params_(config.params) {
+  status_.gripper_command_m = geometry_.grip_g0;
+  status_.gripper_reference_m = geometry_.grip_g0;
+  beta3_.reset(params_[ParamId::kBeta3Target]);
+  status_.beta3_target = beta3_.target();
+}
+
+void Controller::set_mode(Mode mode, double t_s, EventSink& events) noexcept {
+  if (mode == status_.mode) return;
+  rt::Event e = make_event(rt::EventKind::kModeChange, t_s);
+  e.set_name(to_string(mode));
+  char text[64];
+  std::snprintf(text, sizeof text, "%s -> %s", to_string(status_.mode).data(),
+                to_string(mode).data());
+  e.set_text(text);
+  events.emit(e);
+  const Mode previous = status_.mode;
+  status_.mode = mode;
+  if (is_motion_mode(mode) && !is_motion_mode(previous)) {
+    // Nothing is supervised or commanded until every drive is enabled and the reference is
+    // taken from where the robot is.
+    status_.enabling = true;
+    enabling_since_s_ = t_s;
+  }
+  if (mode == Mode::kHold && status_.kinematics_ok && !status_.enabling &&
+      is_motion_mode(previous)) {
+    hold_pose_ = measured_.pose;
+  }
+}
+
+void Controller::raise_fault(FaultCode code, double t_s, EventSink& events) noexcept {
+  if (status_.mode == Mode::kFault) return;
+  status_.fault = code;
+  rt::Event e = make_event(rt::EventKind::kFault, t_s);
+  e.code = static_cast<std::int32_t>(code);
+  e.set_name("fault");
+  e.set_text(to_string(code));
+  events.emit(e);
+  set_mode(Mode::kFault, t_s, events);
+  status_.enabling = false;
+}
+
+void Controller::command(const Command& c, double t_s, CommandResult& r,
+                         EventSink& events) noexcept {
+  r = CommandResult{};
+  r.id = c.id;
+  switch (c.kind) {
+    case CommandKind::kSetMode: {
+      const Mode from = status_.mode;
+      const Mode to = c.mode;
+      if (to == from) return;
+      if (to == Mode::kFault) {
+        r.set(CommandStatus::kInvalid, "mode", "fault is entered by estop or by the supervisor");
+        return;
+      }
+      if (from == Mode::kFault) {
+        r.set(CommandStatus::kRefused, "mode", "in fault: reset_fault first, then hold");
+        return;
+      }
+      if (to == Mode::kJog || to == Mode::kPlayback) {
+        r.set(CommandStatus::kRefused, "mode", "jog and playback are started by their commands");
+        return;
+      }
+      if (to == Mode::kGuide && from == Mode::kDisabled) {
+        r.set(CommandStatus::kRefused, "mode", "enable first: set_mode hold, then guide");
+        return;
+      }
+      if (is_motion_mode(to) && from == Mode::kDisabled && !last_positions_known_) {
+        r.set(CommandStatus::kRefused, "mode",
+              "joint offsets unknown: the robot must rest in its parking pose or be homed");
+        return;
+      }
+      set_mode(to, t_s, events);
+      return;
+    }
+    case CommandKind::kResetFault: {
+      if (status_.mode != Mode::kFault) {
+        r.set(CommandStatus::kRefused, "", "not in fault");
+        return;
+      }
+      rt::Event e = make_event(rt::EventKind::kFaultReset, t_s);
+      e.code = static_cast<std::int32_t>(status_.fault);
+      e.set_name("reset_fault");
+      e.set_text(to_string(status_.fault));
+      events.emit(e);
+      status_.fault = FaultCode::kNone;
+      fault_reset_pending_ = true;
+      set_mode(Mode::kDisabled, t_s, events);
+      return;
+    }
+    case CommandKind::kEstop:
+      raise_fault(FaultCode::kEstop, t_s, events);
+      return;
+    case CommandKind::kSetParam: {
+      if (c.param >= ParamId::kCount) {
+        r.set(CommandStatus::kInvalid, "name", "unknown parameter");
+        return;
+      }
+      const ParamCheck check = check_param(params_, c.param, c.value);
+      if (check != ParamCheck::kOk) {
+        r.set(CommandStatus::kInvalid, "value", to_string(check));
+        return;
+      }
+      const ParamInfo& info = param_info(c.param);
+      rt::Event e = make_event(rt::EventKind::kParamChange, t_s);
+      e.set_name(info.name);
+      e.set_text(info.unit);
+      e.old_value = params_[c.param];
+      e.new_value = c.value;
+      params_[c.param] = c.value;
+      events.emit(e);
+      return;
+    }
+    case CommandKind::kGripper: {
+      if (!std::isfinite(c.value) || c.value < geometry_.grip_min || c.value > geometry_.grip_max) {
+        r.set(CommandStatus::kInvalid, "opening", "gripper opening outside grip_min..grip_max");
+        return;
+      }
+      status_.gripper_command_m = c.value;
+      return;
+    }
+    case CommandKind::kShutdown:
+      shutting_down_ = true;
+      shutdown_since_s_ = t_s;
+      if (status_.mode == Mode::kGuide || status_.mode == Mode::kJog ||
+          status_.mode == Mode::kPlayback) {
+        set_mode(Mode::kHold, t_s, events);
+      } else if (status_.mode != Mode::kHold) {
+        set_mode(Mode::kDisabled, t_s, events);
+      }
+      return;
+    case CommandKind::kSimHand:
+    case CommandKind::kSimHandSpring:
+    case CommandKind::kSimHandRelease:
+      r.set(CommandStatus::kRefused, "name", "sim_hand is handled by the simulation");
+      return;
+  }
+  r.set(CommandStatus::kInvalid, "name", "unknown command");
+}
+
+bool Controller::all_enabled(const DriveFeedback& fb) const noexcept {
+  return std::all_of(fb.enabled.begin(), fb.enabled.end(), [](bool e) { return e; });
+}
+
+void Controller::begin_motion(const DriveFeedback& fb) noexcept {
+  status_.reference = fb.theta;
+  hold_pose_ = measured_.pose;
+  beta3_.reset(measured_.beta[2]);
+  const double g = std::clamp(measured_.gripper.opening_m, geometry_.grip_min, geometry_.grip_max);
+  status_.gripper_command_m = g;
+  status_.gripper_reference_m = g;
+}
+
+void Controller::ramp_gripper(double dt_s) noexcept {
+  const double step = params_[ParamId::kGripperSpeed] * dt_s;
+  const double error = status_.gripper_command_m - status_.gripper_reference_m;
+  status_.gripper_reference_m += std::clamp(error, -step, step);
+}
+
+void Controller::hold_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
+  if (kin::solve_ik_gripper(geometry_, hold_pose_, status_.gripper_reference_m, 0.0,
+                            status_.beta3_target, candidate_) == kin::KinStatus::kOk) {
+    status_.reference = candidate_.theta;
+  }
+  torque = params_[ParamId::kHoldStiffness] * (status_.reference - fb.theta) -
+           params_[ParamId::kHoldDamping] * fb.theta_dot + status_.gravity_Nm;
+}
+
+void Controller::guide_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
+  if (kin::solve_ik_gripper(geometry_, measured_.pose, status_.gripper_reference_m, 0.0,
+                            status_.beta3_target, candidate_) == kin::KinStatus::kOk) {
+    update_reference(candidate_.theta, fb.theta_dot, params_[ParamId::kVelocityThreshold],
+                     params_[ParamId::kPositionThreshold], status_.reference);
+  }
+  kin::Wrench damping;
+  damping.head<3>() = -params_[ParamId::kGuideDampingLinear] * status_.twist.head<3>();
+  damping.tail<3>() = -params_[ParamId::kGuideDampingAngular] * status_.twist.tail<3>();
+  torque = params_[ParamId::kGuideStiffness] * (status_.reference - fb.theta) -
+           params_[ParamId::kGuideJointDamping] * fb.theta_dot +
+           kin::joint_torques_for_wrench(measured_, damping) + status_.gravity_Nm;
+}
+
+void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
+                           EventSink& events) noexcept {
+  (void)dt_s;
+  const Mode mode = status_.mode;
+  if (t_s - overrun_window_t_s_ >= 1.0) {
+    overrun_window_t_s_ = t_s;
+    overruns_window_start_ = fb.overruns;
+  }
+  if (!is_motion_mode(mode)) return;
+  if (fb.silent) return raise_fault(FaultCode::kDriveSilent, t_s, events);
+  if (fb.bus_fault) return raise_fault(FaultCode::kBusFault, t_s, events);
+  if (std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; })) {
+    return raise_fault(FaultCode::kDriveFault, t_s, events);
+  }
+  if (config_.overrun_budget_per_s >= 0 &&
+      fb.overruns - overruns_window_start_ >
+          static_cast<std::uint64_t>(config_.overrun_budget_per_s)) {
+    return raise_fault(FaultCode::kOverrunBudget, t_s, events);
+  }
+  if (status_.enabling) return;
+  if (!status_.kinematics_ok) return raise_fault(FaultCode::kKinematicsFailed, t_s, events);
+  if (walls_.violation != FaultCode::kNone) return raise_fault(walls_.violation, t_s, events);
+  if (mode != Mode::kGuide) {
+    const double tracking = (status_.reference - fb.theta).cwiseAbs().maxCoeff();
+    if (tracking > params_[ParamId::kTrackingErrorMax]) {
+      return raise_fault(FaultCode::kTrackingError, t_s, events);
+    }
+  }
+  const double external = status_.external_torque_Nm.cwiseAbs().maxCoeff();
+  if ((mode == Mode::kJog || mode == Mode::kPlayback) &&
+      external > params_[ParamId::kCollisionTorque]) {
+    return raise_fault(FaultCode::kCollision, t_s, events);
+  }
+  const bool contact = mode != Mode::kGuide && external > params_[ParamId::kContactTorque];
+  if (contact && !status_.contact) {
+    rt::Event e = make_event(rt::EventKind::kContact, t_s);
+    e.set_name("contact");
+    e.new_value = external;
+    e.set_text("estimated external torque above contact_torque");
+    events.emit(e);
+  }
+  status_.contact = contact;
+}
+
+void Controller::finish_torque(double dt_s, const kin::Theta& wanted,
+                               ControllerOutput& out) noexcept {
+  const double limit = params_[ParamId::kTorqueLimit];
+  const double step = params_[ParamId::kTorqueRateLimit] * dt_s;
+  kin::Theta tau = wanted;
+  for (int j = 0; j < 9; ++j) {
+    double v = std::isfinite(tau[j]) ? tau[j] : 0.0;
+    v = std::clamp(v, -limit, limit);
+    const double previous = status_.torque_Nm[j];
+    tau[j] = std::clamp(v, previous - step, previous + step);
+  }
+  status_.torque_Nm = tau;
+  out.torque_Nm = tau;
+}
+
+void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, ControllerOutput& out,
+                       EventSink& events) noexcept {
+  last_positions_known_ = fb.positions_known;
+  const bool finite = fb.theta.allFinite() && fb.theta_dot.allFinite();
+  status_.kinematics_ok =
+      finite && kin::update_from_joints(geometry_, fb.theta, measured_) == kin::KinStatus::kOk;
+  if (status_.kinematics_ok) {
+    status_.twist = measured_.forward_velocity_map * fb.theta_dot;
+    status_.gravity_Nm = kin::gravity_compensation_torques(measured_, config_.payload);
+    evaluate_walls(geometry_, config_, measured_, fb.theta_dot, params_[ParamId::kMarginWarn],
+                   params_[ParamId::kMarginStop], walls_);
+  } else {
+    status_.twist.setZero();
+    status_.gravity_Nm.setZero();
+    walls_ = WallResult{};
+  }
+  status_.worst_margin = walls_.worst_margin;
+  status_.singularity_wall_active = walls_.singularity_wall_active;
+  if (!finite && is_motion_mode(status_.mode)) {
+    raise_fault(FaultCode::kNonFiniteFeedback, t_s, events);
+  }
+  supervise(t_s, dt_s, fb, events);
+  if (shutting_down_ && status_.mode == Mode::kHold &&
+      (t_s - shutdown_since_s_ > 0.3 || fb.theta_dot.cwiseAbs().maxCoeff() < 0.05)) {
+    set_mode(Mode::kDisabled, t_s, events);
+  }
+
+  kin::Theta wanted = kin::Theta::Zero();
+  switch (status_.mode) {
+    case Mode::kDisabled: {
+      const bool faulted = std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
+      if (fault_reset_pending_ && !faulted) fault_reset_pending_ = false;
+      out.drives = fault_reset_pending_ ? DriveRequest::kFaultReset : DriveRequest::kDisable;
+      status_.enabling = false;
+      if (finite) status_.reference = fb.theta;
+      status_.torque_Nm.setZero();  // the power stage is off: nothing to ramp from
+      break;
+    }
+    case Mode::kFault: {
+      const bool faulted = std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
+      out.drives = faulted ? DriveRequest::kDisable : DriveRequest::kEnable;
+      if (finite) wanted = -config_.stop_damping_Nms * fb.theta_dot + status_.gravity_Nm;
+      break;
+    }
+    case Mode::kHold:
+    case Mode::kGuide:
+    case Mode::kJog:
+    case Mode::kPlayback: {
+      out.drives = DriveRequest::kEnable;
+      if (!all_enabled(fb)) {
+        if (!status_.enabling) {
+          status_.enabling = true;
+          enabling_since_s_ = t_s;
+        }
+        if (finite) status_.reference = fb.theta;
+        status_.torque_Nm.setZero();
+        if (t_s - enabling_since_s_ > config_.enable_timeout_s) {
+          raise_fault(FaultCode::kDriveFault, t_s, events);
+        }
+        break;
+      }
+      if (!status_.kinematics_ok) break;  // the supervisor raises the fault
+      if (status_.enabling) {
+        status_.enabling = false;
+        begin_motion(fb);
+      }
+      ramp_gripper(dt_s);
+      const kin::Beta beta_grip = kin::beta_from_gripper(geometry_, status_.gripper_reference_m,
+                                                         0.0, status_.beta3_target);
+      status_.beta3_target =
+          beta3_.update(geometry_, params_[ParamId::kBeta3Mode] >= 0.5,
+                        params_[ParamId::kBeta3Target], params_[ParamId::kBeta3Rate], dt_s,
+                        beta_grip[0], beta_grip[1]);
+      if (status_.mode == Mode::kGuide) {
+        guide_law(fb, wanted);
+      } else {
+        hold_law(fb, wanted);
+      }
+      wanted += walls_.torque_Nm;
+      break;
+    }
+  }
+  if (status_.mode == Mode::kDisabled || (status_.enabling && is_motion_mode(status_.mode))) {
+    out.torque_Nm.setZero();
+  } else {
+    finish_torque(dt_s, wanted, out);
+  }
+  const double alpha = dt_s / (config_.external_torque_filter_s + dt_s);
+  const kin::Theta raw = -(status_.torque_Nm - status_.gravity_Nm);
+  status_.external_torque_Nm += alpha * (raw - status_.external_torque_Nm);
+}
+
+}  // namespace krhr::controller

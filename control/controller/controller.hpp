@@ -1,0 +1,86 @@
+#pragma once
+
+#include "control/controller/beta3_policy.hpp"
+#include "control/controller/command.hpp"
+#include "control/controller/controller_config.hpp"
+#include "control/controller/drive_io.hpp"
+#include "control/controller/event_sink.hpp"
+#include "control/controller/fault_code.hpp"
+#include "control/controller/mode.hpp"
+#include "control/controller/safety_walls.hpp"
+#include "control/kinematics/geometry.hpp"
+#include "control/kinematics/kinematics_state.hpp"
+
+namespace krhr::controller {
+
+// What the controller shows about itself each cycle (published with the state).
+struct ControllerStatus {
+  Mode mode = Mode::kDisabled;
+  FaultCode fault = FaultCode::kNone;
+  bool enabling = false;             // a motion mode waits for the drives to be enabled
+  bool kinematics_ok = false;        // forward kinematics of the measured joints succeeded
+  kin::Theta reference = kin::Theta::Zero();
+  kin::Theta torque_Nm = kin::Theta::Zero();
+  kin::Theta gravity_Nm = kin::Theta::Zero();
+  kin::Theta external_torque_Nm = kin::Theta::Zero();  // estimate, low-pass filtered
+  kin::Twist twist = kin::Twist::Zero();               // measured platform twist
+  double beta3_target = 0;
+  double gripper_command_m = 0;      // what the operator asked for
+  double gripper_reference_m = 0;    // rate-limited towards the command
+  double worst_margin = 0;
+  bool singularity_wall_active = false;
+  bool contact = false;
+};
+
+// The pHRI controller (paper section V, DESIGN.md section 5): modes, hand-guiding with the
+// reference update, redundancy resolution, gravity compensation and the safety supervisor.
+// Every member function runs on the control thread and is allocation-free.
+class Controller {
+ public:
+  Controller(const kin::Geometry& geometry, const ControllerConfig& config);
+
+  // Applies one command (between cycles). Every accepted state change is reported to `events`.
+  void command(const Command& command, double t_s, CommandResult& result,
+               EventSink& events) noexcept;
+
+  // One control period: feedback in, torques and the drive request out.
+  void cycle(double t_s, double dt_s, const DriveFeedback& feedback, ControllerOutput& output,
+             EventSink& events) noexcept;
+
+  [[nodiscard]] const ControllerStatus& status() const noexcept { return status_; }
+  [[nodiscard]] const kin::KinematicsState& measured() const noexcept { return measured_; }
+  [[nodiscard]] const ParamSet& params() const noexcept { return params_; }
+  [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
+  [[nodiscard]] const kin::Geometry& geometry() const noexcept { return geometry_; }
+
+ private:
+  void set_mode(Mode mode, double t_s, EventSink& events) noexcept;
+  void raise_fault(FaultCode code, double t_s, EventSink& events) noexcept;
+  void begin_motion(const DriveFeedback& feedback) noexcept;
+  void hold_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
+  void guide_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
+  void supervise(double t_s, double dt_s, const DriveFeedback& feedback,
+                 EventSink& events) noexcept;
+  void finish_torque(double dt_s, const kin::Theta& wanted, ControllerOutput& output) noexcept;
+  void ramp_gripper(double dt_s) noexcept;
+  [[nodiscard]] bool all_enabled(const DriveFeedback& feedback) const noexcept;
+
+  const kin::Geometry geometry_;
+  const ControllerConfig config_;
+  ParamSet params_;
+  ControllerStatus status_;
+  kin::KinematicsState measured_;
+  kin::KinematicsState candidate_;
+  kin::Pose hold_pose_;
+  Beta3Policy beta3_;
+  WallResult walls_;
+  double enabling_since_s_ = 0;
+  std::uint64_t overruns_window_start_ = 0;
+  double overrun_window_t_s_ = 0;
+  bool fault_reset_pending_ = false;
+  bool last_positions_known_ = true;
+  bool shutting_down_ = false;
+  double shutdown_since_s_ = 0;
+};
+
+}  // namespace krhr::controller

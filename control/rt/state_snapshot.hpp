@@ -1,0 +1,81 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "control/controller/mode.hpp"
+
+namespace krhr::rt {
+
+// Everything the station publishes about one control cycle: the WebSocket `state` message,
+// /api/status and /metrics are built from it. Plain arrays (trivially copyable): it crosses
+// from the control thread through a SeqLock.
+using Vec3 = std::array<double, 3>;
+
+struct LegSnapshot {
+  Vec3 O{}, E{}, F{}, G{}, r{};  // bodies for drawing (base frame, m)
+  double I1 = 0, I2 = 0, I3 = 0, I = 0, II = 0;
+  bool branch_ok = false;
+  bool limits_ok = false;
+};
+
+struct DriveSnapshot {
+  std::uint8_t state = 0;     // CiA 402 state (canopen::Cia402State as an integer)
+  bool fresh = false;         // feedback arrived this cycle
+  bool fault = false;
+  std::uint16_t error_code = 0;  // last EMCY / 0x603F error code
+};
+
+struct TimingSnapshot {
+  double rate_hz = 0;
+  double latency_p99_us = 0;
+  double latency_max_us = 0;
+  double compute_mean_us = 0;
+  double compute_max_us = 0;
+  std::uint64_t overruns = 0;
+  std::uint64_t cycles = 0;
+};
+
+struct StateSnapshot {
+  double t_s = 0;
+  std::uint64_t seq = 0;
+  controller::Mode mode = controller::Mode::kDisabled;
+  std::uint16_t fault_code = 0;
+  bool enabling = false;
+  bool kinematics_ok = false;
+  bool simulated = true;
+
+  Vec3 p{};
+  std::array<double, 4> quat_wxyz{1, 0, 0, 0};
+  double gripper_opening_m = 0;
+  double gripper_offset_m = 0;
+  double gripper_command_m = 0;
+  Vec3 beta{};
+  double beta3_target = 0;
+
+  double platform_inv_cond = 0;
+  double platform_sigma_min = 0;
+  double platform_sigma_max = 0;
+  std::array<LegSnapshot, 3> legs{};
+  std::array<Vec3, 3> platform_joints{};
+  double margin_warn = 0;
+  double margin_stop = 0;
+  double worst_margin = 0;
+  bool singularity_wall = false;
+  bool contact = false;
+
+  std::array<double, 9> theta{};
+  std::array<double, 9> theta_dot{};
+  std::array<double, 9> torque_Nm{};
+  std::array<double, 9> reference{};
+  std::array<double, 9> external_torque_Nm{};
+
+  TimingSnapshot timing;
+  std::array<DriveSnapshot, 9> drives{};
+  std::array<double, 4> bus_load{};  // fraction of capacity, per bus
+  std::uint8_t bus_count = 0;
+  std::uint64_t samples_dropped = 0;  // sample ring overflows
+  std::uint64_t events_dropped = 0;
+};
+
+}  // namespace krhr::rt

@@ -1,0 +1,133 @@
+#include "control/rt/station.hpp"
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+#include "control/can/socketcan_bus.hpp"
+#include "control/can/trace_recorder.hpp"
+#include "control/can/tracing_bus.hpp"
+
+namespace krhr::rt {
+namespace {
+
+std::vector<std::string> bus_names(const config::DrivesConfig& drives) {
+  std::vector<std::string> names;
+  for (const auto& b : drives.buses) names.push_back(b.name);
+  return names;
+}
+
+}  // namespace
+
+Station::Station(StationSettings settings) : settings_(std::move(settings)) {
+  config::validate_drives_config(settings_.drives, "drives");
+  plan_ = canopen::compute_bus_plan(settings_.drives);
+  canopen::check_bus_plan(plan_);
+
+  if (settings_.can_interfaces.empty()) {
+    sim_ = std::make_unique<sim::SimulatedRobot>(settings_.geometry, settings_.physics,
+                                                 settings_.drives);
+    for (can::CanBus* b : sim_->host_buses()) buses_.push_back(b);
+    clock_ = &sim_->clock();
+  } else {
+    if (settings_.can_interfaces.size() != settings_.drives.buses.size()) {
+      throw std::invalid_argument(
+          "--can names " + std::to_string(settings_.can_interfaces.size()) +
+          " interfaces but the drive plan has " + std::to_string(settings_.drives.buses.size()) +
+          " buses (one interface per bus, in plan order)");
+    }
+    for (std::size_t i = 0; i < settings_.can_interfaces.size(); ++i) {
+      settings_.drives.buses[i].name = settings_.can_interfaces[i];
+      real_buses_.push_back(std::make_unique<can::SocketCanBus>(settings_.can_interfaces[i]));
+      buses_.push_back(real_buses_.back().get());
+    }
+    real_clock_ = std::make_unique<canopen::SteadyClock>();
+    clock_ = real_clock_.get();
+  }
+
+  if (!settings_.can_trace_path.empty()) {
+    trace_ = std::make_unique<can::TraceRecorder>(settings_.can_trace_path,
+                                                  bus_names(settings_.drives));
+    can::TraceClock trace_clock = can::wall_clock_now;
+    if (sim_ != nullptr) {
+      // Simulated frames carry simulated time, anchored at the wall clock of the start.
+      const auto origin = can::wall_clock_now();
+      sim::SimulatedRobot* sim = sim_.get();
+      trace_clock = [origin, sim] { return origin + sim->now(); };
+    }
+    for (std::size_t i = 0; i < buses_.size(); ++i) {
+      traced_.push_back(std::make_unique<can::TracingBus>(*buses_[i], *trace_,
+                                                          settings_.drives.buses[i].name,
+                                                          trace_clock));
+      buses_[i] = traced_.back().get();
+    }
+  }
+
+  report_ = canopen::bring_up(buses_, settings_.drives, *clock_);
+  drives_ = std::make_unique<canopen::DriveSet>(buses_, settings_.drives, *clock_);
+  if (sim_ != nullptr) {
+    // A stalled host pauses the simulated robot with it (lockstep): missed periods are counted
+    // and shown, but they endanger nothing, so they do not fault.
+    settings_.controller.overrun_budget_per_s = -1;
+  }
+  controller_ = std::make_unique<controller::Controller>(settings_.geometry, settings_.controller);
+  channels_ = std::make_unique<StationChannels>(settings_.sample_ring_capacity);
+  task_ = std::make_unique<StationTask>(
+      *controller_, *drives_, sim_.get(), *channels_,
+      settings_.drives.position_reference == config::PositionReference::kParkingPose);
+  const controller::Mode start =
+      settings_.start_mode.value_or(sim_ ? controller::Mode::kHold : controller::Mode::kDisabled);
+  if (start != controller::Mode::kDisabled) {
+    controller::Command c;
+    c.kind = controller::CommandKind::kSetMode;
+    c.mode = start;
+    post(c);
+  }
+}
+
+Station::~Station() {
+  if (threaded_) shutdown();
+  if (trace_) trace_->flush();
+}
+
+void Station::run_cycles(std::uint64_t cycles) noexcept {
+  if (!loop_) loop_ = std::make_unique<ControlLoop>(settings_.drives.rate_hz, stepped_clock_, *task_);
+  loop_->run_cycles(cycles);
+}
+
+void Station::run_for(double seconds) noexcept {
+  run_cycles(static_cast<std::uint64_t>(seconds * settings_.drives.rate_hz + 0.5));
+}
+
+ControlLoop::StartResult Station::start() {
+  if (loop_) throw std::logic_error("the station loop was already used");
+  loop_ = std::make_unique<ControlLoop>(settings_.drives.rate_hz, monotonic_clock_, *task_);
+  const bool require_rt = sim_ == nullptr && !settings_.allow_non_rt;
+  auto result = loop_->start(settings_.realtime, require_rt);
+  threaded_ = result.started;
+  if (!result.started) loop_->join();
+  return result;
+}
+
+bool Station::post(const controller::Command& command) noexcept {
+  return channels_->commands.push(command);
+}
+
+void Station::shutdown() {
+  if (!threaded_) return;
+  using namespace std::chrono_literals;
+  controller::Command stop;
+  stop.kind = controller::CommandKind::kShutdown;
+  post(stop);
+  // The controller brings motion to rest, then disables the drives; stop right after.
+  for (int i = 0; i < 200; ++i) {
+    std::this_thread::sleep_for(2ms);
+    if (channels_->state.load().mode == controller::Mode::kDisabled) break;
+  }
+  std::this_thread::sleep_for(5ms);  // a few cycles to send the disabling controlwords
+  loop_->request_stop();
+  loop_->join();
+  threaded_ = false;
+}
+
+}  // namespace krhr::rt

@@ -1,0 +1,104 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/canopen/bring_up.hpp"
+#include "control/canopen/bus_plan.hpp"
+#include "control/canopen/drive_set.hpp"
+#include "control/config/drives_config.hpp"
+#include "control/config/robot_config.hpp"
+#include "control/controller/controller.hpp"
+#include "control/rt/control_loop.hpp"
+#include "control/rt/station_channels.hpp"
+#include "control/rt/station_task.hpp"
+#include "control/sim/robot_dynamics_params.hpp"
+#include "control/sim/simulated_robot.hpp"
+
+namespace krhr::can {
+class TraceRecorder;
+class TracingBus;
+}  // namespace krhr::can
+
+namespace krhr::rt {
+
+// Everything the control side needs to start.
+struct StationSettings {
+  kin::Geometry geometry;
+  config::DrivesConfig drives;
+  sim::RobotDynamicsParams physics;
+  controller::ControllerConfig controller;
+  std::vector<std::string> can_interfaces;  // empty: simulation
+  std::string can_trace_path;               // empty: no trace
+  RealtimeRequest realtime;
+  bool allow_non_rt = false;
+  // Mode entered when the loop starts: hold (drives enabled, the robot held where it rests) or
+  // disabled. Unset: hold in simulation, disabled with real drives (enable explicitly).
+  std::optional<controller::Mode> start_mode;
+  std::size_t sample_ring_capacity = 8192;
+};
+
+// The control side of krhr, set up and owned in one place: buses (SocketCAN or the simulated
+// robot's), the optional CAN trace, CANopen bring-up, the drive set, the controller, the
+// hand-off channels and the loop. Either stepped from the caller (tests, faster than real
+// time, deterministic) or run on its own real-time thread.
+class Station {
+ public:
+  // Builds and brings up the drives. Throws (naming what failed) when the bus plan is refused,
+  // an interface cannot be opened or a drive does not come up.
+  explicit Station(StationSettings settings);
+  ~Station();
+  Station(const Station&) = delete;
+  Station& operator=(const Station&) = delete;
+
+  // Stepped operation in the calling thread (simulated time).
+  void run_cycles(std::uint64_t cycles) noexcept;
+  void run_for(double seconds) noexcept;
+
+  // Real-time operation on the control thread. With real drives and no real-time scheduling,
+  // refuses to start (started = false) unless allow_non_rt.
+  ControlLoop::StartResult start();
+  // Stops motion (hold, then drives disabled), then ends the control thread.
+  void shutdown();
+
+  // Posts a command as the server would (single producer: callers serialise).
+  bool post(const controller::Command& command) noexcept;
+
+  [[nodiscard]] StationChannels& channels() noexcept { return *channels_; }
+  [[nodiscard]] const kin::Geometry& geometry() const noexcept { return settings_.geometry; }
+  [[nodiscard]] const StationSettings& settings() const noexcept { return settings_; }
+  [[nodiscard]] bool simulated() const noexcept { return sim_ != nullptr; }
+  // Only while stepped (or after shutdown): the control thread owns these while it runs.
+  [[nodiscard]] sim::SimulatedRobot* sim() noexcept { return sim_.get(); }
+  [[nodiscard]] const controller::Controller& controller() const noexcept { return *controller_; }
+  [[nodiscard]] canopen::DriveSet& drives() noexcept { return *drives_; }
+  [[nodiscard]] const ControlLoop& loop() const noexcept { return *loop_; }
+  [[nodiscard]] const canopen::BusPlan& bus_plan() const noexcept { return plan_; }
+  [[nodiscard]] const canopen::BringUpReport& bring_up_report() const noexcept { return report_; }
+  [[nodiscard]] double period_s() const noexcept { return settings_.drives.period_s(); }
+
+ private:
+  StationSettings settings_;
+  canopen::BusPlan plan_;
+  std::unique_ptr<sim::SimulatedRobot> sim_;
+  std::vector<std::unique_ptr<can::CanBus>> real_buses_;
+  std::unique_ptr<can::TraceRecorder> trace_;
+  std::vector<std::unique_ptr<can::TracingBus>> traced_;
+  std::vector<can::CanBus*> buses_;
+  std::unique_ptr<canopen::Clock> real_clock_;
+  canopen::Clock* clock_ = nullptr;
+  canopen::BringUpReport report_;
+  std::unique_ptr<canopen::DriveSet> drives_;
+  std::unique_ptr<controller::Controller> controller_;
+  std::unique_ptr<StationChannels> channels_;
+  std::unique_ptr<StationTask> task_;
+  SteppedClock stepped_clock_;
+  MonotonicClock monotonic_clock_;
+  std::unique_ptr<ControlLoop> loop_;
+  std::unique_ptr<ControlLoop> stepped_loop_;
+  bool threaded_ = false;
+};
+
+}  // namespace krhr::rt

@@ -1,0 +1,26 @@
+#pragma once
+
+#include "control/controller/command.hpp"
+#include "control/rt/event.hpp"
+#include "control/rt/sample.hpp"
+#include "control/rt/seqlock.hpp"
+#include "control/rt/spsc_ring.hpp"
+#include "control/rt/state_snapshot.hpp"
+
+namespace krhr::rt {
+
+// Every hand-off between the control thread and the rest of the process. All bounded, all
+// lock-free on the control thread's side; every overflow is counted by the ring itself.
+struct StationChannels {
+  explicit StationChannels(std::size_t sample_capacity = 8192)
+      : samples(sample_capacity) {}
+
+  SpscRing<controller::Command> commands{256};            // server -> control
+  SpscRing<controller::CommandResult> results{256};       // control -> server
+  SpscRing<Event> events_for_store{1024};                 // control -> logger
+  SpscRing<Event> events_for_server{1024};                // control -> server
+  SpscRing<Sample> samples;                               // control -> logger (every cycle)
+  SeqLock<StateSnapshot> state;                           // control -> anyone (latest)
+};
+
+}  // namespace krhr::rt

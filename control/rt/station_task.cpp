@@ -1,0 +1,259 @@
+#include "control/rt/station_task.hpp"
+
+#include "control/kinematics/platform_kinematics.hpp"
+
+#include <algorithm>
+
+namespace krhr::rt {
+namespace {
+
+void copy3(const kin::Vector3d& v, Vec3& out) noexcept { out = {v.x(), v.y(), v.z()}; }
+
+template <std::size_t N>
+void copy9(const kin::Theta& v, std::array<double, N>& out) noexcept {
+  for (int j = 0; j < 9; ++j) out[static_cast<std::size_t>(j)] = v[j];
+}
+
+}  // namespace
+
+// The controller's events go to the logger and to the server, each through its own ring.
+class StationTask::Sink final : public controller::EventSink {
+ public:
+  explicit Sink(StationTask& task) : task_(task) {}
+  void emit(const Event& e) noexcept override { task_.emit(e); }
+
+ private:
+  StationTask& task_;
+};
+
+StationTask::StationTask(controller::Controller& controller, canopen::DriveSet& drives,
+                         sim::SimulatedRobot* sim, StationChannels& channels,
+                         bool reference_at_parking)
+    : controller_(controller),
+      drives_(drives),
+      sim_(sim),
+      channels_(channels),
+      reference_at_parking_(reference_at_parking) {
+  if (sim_ != nullptr) sim_origin_ = sim_->now();
+}
+
+void StationTask::emit(const Event& e) noexcept {
+  (void)channels_.events_for_store.push(e);
+  (void)channels_.events_for_server.push(e);
+}
+
+void StationTask::forward_drive_events(double t_s) noexcept {
+  for (const canopen::DriveEvent& d : drives_.events().items()) {
+    Event e;
+    e.t_s = t_s;
+    e.kind = d.kind == canopen::DriveEventKind::kEmcy ? EventKind::kEmcy : EventKind::kDrive;
+    e.code = static_cast<std::int32_t>(d.code);
+    e.detail = d.node_id;
+    e.new_value = d.drive;
+    e.set_name(canopen::to_string(d.kind));
+    e.set_text(d.text);
+    emit(e);
+  }
+}
+
+void StationTask::collect(const CycleInfo& info, controller::DriveFeedback& fb) noexcept {
+  drives_.begin_cycle();
+  (void)drives_.collect_feedback();
+  if (reference_at_parking_ && !drives_.positions_referenced()) {
+    (void)drives_.reference_at_parking_pose();
+  }
+  const auto feedback = drives_.feedback();
+  bool silent = false;
+  for (std::size_t j = 0; j < 9 && j < feedback.size(); ++j) {
+    const canopen::DriveFeedback& d = feedback[j];
+    const int k = static_cast<int>(j);
+    fb.theta[k] = d.position_rad;
+    fb.theta_dot[k] = d.velocity_rad_s;
+    fb.fresh[j] = d.fresh;
+    fb.enabled[j] = d.enabled();
+    fb.faulted[j] = d.drive_fault();
+    silent = silent || d.host_fault();
+  }
+  fb.silent = silent;
+  fb.bus_fault = drives_.bus_fault();
+  fb.positions_known = drives_.positions_referenced();
+  fb.overruns = info.timing != nullptr ? info.timing->overruns : 0;
+}
+
+void StationTask::apply_commands(double t_s) noexcept {
+  Sink sink(*this);
+  controller::Command c;
+  for (int n = 0; n < 16 && channels_.commands.pop(c); ++n) {
+    controller::CommandResult r;
+    r.id = c.id;
+    if (c.kind == controller::CommandKind::kSimHand ||
+        c.kind == controller::CommandKind::kSimHandSpring ||
+        c.kind == controller::CommandKind::kSimHandRelease) {
+      if (sim_ == nullptr) {
+        r.set(controller::CommandStatus::kRefused, "name", "sim_hand exists only in simulation");
+      } else {
+        sim::HandInput hand;
+        if (c.kind == controller::CommandKind::kSimHand) {
+          hand.kind = sim::HandInput::Kind::kWrench;
+          hand.wrench.force_N = kin::Vector3d(c.vec[0], c.vec[1], c.vec[2]);
+          hand.wrench.torque_Nm = kin::Vector3d(c.vec[3], c.vec[4], c.vec[5]);
+        } else if (c.kind == controller::CommandKind::kSimHandSpring) {
+          hand.kind = sim::HandInput::Kind::kSpring;
+          hand.spring_target.p = kin::Vector3d(c.vec[0], c.vec[1], c.vec[2]);
+          hand.spring_target.Q = Eigen::Quaterniond(c.quat_wxyz[0], c.quat_wxyz[1], c.quat_wxyz[2],
+                                                    c.quat_wxyz[3])
+                                     .normalized()
+                                     .toRotationMatrix();
+        }
+        sim_->set_hand(hand);
+      }
+    } else {
+      controller_.command(c, t_s, r, sink);
+    }
+    (void)channels_.results.push(r);
+  }
+}
+
+void StationTask::apply_drive_request(controller::DriveRequest request) noexcept {
+  switch (request) {
+    case controller::DriveRequest::kEnable:
+      // Retried every cycle until the drive layer accepts it (positions referenced, no fault).
+      if (!enable_accepted_) enable_accepted_ = drives_.enable() == canopen::EnableResult::kOk;
+      break;
+    case controller::DriveRequest::kDisable:
+      if (last_request_ != request) drives_.disable();
+      enable_accepted_ = false;
+      break;
+    case controller::DriveRequest::kFaultReset:
+      if (last_request_ != request) drives_.fault_reset();
+      enable_accepted_ = false;
+      break;
+  }
+  last_request_ = request;
+}
+
+void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
+  const controller::ControllerStatus& st = controller_.status();
+  const kin::KinematicsState& k = controller_.measured();
+  const controller::ParamSet& params = controller_.params();
+  StateSnapshot s;
+  s.t_s = t_s;
+  s.seq = info.seq;
+  s.mode = st.mode;
+  s.fault_code = static_cast<std::uint16_t>(st.fault);
+  s.enabling = st.enabling;
+  s.kinematics_ok = st.kinematics_ok;
+  s.simulated = sim_ != nullptr;
+  copy3(k.pose.p, s.p);
+  const Eigen::Vector4d q = kin::quat_wxyz(k.pose.Q);
+  s.quat_wxyz = {q[0], q[1], q[2], q[3]};
+  s.gripper_opening_m = k.gripper.opening_m;
+  s.gripper_offset_m = k.gripper.offset_m;
+  s.gripper_command_m = st.gripper_command_m;
+  copy3(k.beta, s.beta);
+  s.beta3_target = st.beta3_target;
+  s.platform_inv_cond = k.platform_margin.inv_cond;
+  s.platform_sigma_min = k.platform_margin.sigma_min;
+  s.platform_sigma_max = k.platform_margin.sigma_max;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const kin::LegState& leg = k.legs[i];
+    LegSnapshot& out = s.legs[i];
+    copy3(leg.O, out.O);
+    copy3(leg.E, out.E);
+    copy3(leg.F, out.F);
+    copy3(leg.G, out.G);
+    copy3(leg.r, out.r);
+    out.I1 = leg.margins.I1;
+    out.I2 = leg.margins.I2;
+    out.I3 = leg.margins.I3;
+    out.I = leg.margins.I;
+    out.II = leg.margins.II;
+    out.branch_ok = leg.branch.ok;
+    out.limits_ok = leg.limits_ok;
+    copy3(k.platform_joints[i], s.platform_joints[i]);
+  }
+  s.margin_warn = params[controller::ParamId::kMarginWarn];
+  s.margin_stop = params[controller::ParamId::kMarginStop];
+  s.worst_margin = st.worst_margin;
+  s.singularity_wall = st.singularity_wall_active;
+  s.contact = st.contact;
+  copy9(feedback_.theta, s.theta);
+  copy9(feedback_.theta_dot, s.theta_dot);
+  copy9(st.torque_Nm, s.torque_Nm);
+  copy9(st.reference, s.reference);
+  copy9(st.external_torque_Nm, s.external_torque_Nm);
+
+  if (info.timing != nullptr) {
+    const LoopTiming& t = *info.timing;
+    s.timing.rate_hz = t.rate_hz;
+    s.timing.latency_p99_us = t.latency.quantile_us(0.99);
+    s.timing.latency_max_us = t.latency.max_us();
+    s.timing.compute_mean_us = t.compute.mean_us();
+    s.timing.compute_max_us = t.compute.max_us();
+    s.timing.overruns = t.overruns;
+    s.timing.cycles = t.cycles;
+  }
+  const auto feedback = drives_.feedback();
+  for (std::size_t j = 0; j < 9 && j < feedback.size(); ++j) {
+    s.drives[j].state = static_cast<std::uint8_t>(feedback[j].state);
+    s.drives[j].fresh = feedback[j].fresh;
+    s.drives[j].fault = feedback[j].drive_fault() || feedback[j].host_fault();
+  }
+  s.bus_load = bus_load_;
+  s.bus_count = static_cast<std::uint8_t>(sim_ != nullptr ? sim_->virtual_buses().size() : 0);
+  s.samples_dropped = channels_.samples.dropped();
+  s.events_dropped = channels_.events_for_store.dropped() + channels_.events_for_server.dropped();
+  channels_.state.store(s);
+
+  Sample sample;
+  sample.t_s = t_s;
+  sample.seq = info.seq;
+  sample.mode = st.mode;
+  sample.theta_rad = s.theta;
+  sample.theta_dot_rad_s = s.theta_dot;
+  sample.torque_Nm = s.torque_Nm;
+  sample.p_m = s.p;
+  sample.quat_wxyz = s.quat_wxyz;
+  sample.gripper_opening_m = s.gripper_opening_m;
+  sample.gripper_offset_m = s.gripper_offset_m;
+  sample.beta_rad = s.beta;
+  sample.platform_inv_cond = s.platform_inv_cond;
+  sample.platform_sigma_min = s.platform_sigma_min;
+  for (std::size_t i = 0; i < 3; ++i) {
+    sample.leg_margins[i] = {s.legs[i].I1, s.legs[i].I2, s.legs[i].I3, s.legs[i].II};
+  }
+  sample.latency_us = info.latency_us;
+  sample.compute_us = info.timing != nullptr ? info.timing->last_compute_us : 0.0;
+  (void)channels_.samples.push(sample);
+}
+
+void StationTask::cycle(const CycleInfo& info) noexcept {
+  if (cycles_ == 0) origin_ = info.deadline;
+  // Session time follows the deadlines, so skipped periods show as gaps, not as slow time.
+  const double t_s = static_cast<double>((info.deadline - origin_).count()) * 1e-9;
+  if (sim_ != nullptr) {
+    // Lockstep: the simulated world lives through executed cycles only, so a stall of the host
+    // (a skipped period) pauses it instead of making it jump.
+    sim_->advance_to(sim_origin_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                       static_cast<double>(cycles_) * info.period_s * 1e9 + 0.5)));
+  }
+  collect(info, feedback_);
+  forward_drive_events(t_s);
+  apply_commands(t_s);
+  Sink sink(*this);
+  controller_.cycle(t_s, info.period_s, feedback_, output_, sink);
+  apply_drive_request(output_.drives);
+  (void)drives_.send_commands(
+      std::span<const double>(output_.torque_Nm.data(), static_cast<std::size_t>(9)));
+  if (sim_ != nullptr && info.seq % 100 == 99) {
+    const auto window = std::chrono::nanoseconds(static_cast<std::int64_t>(100 * info.period_s * 1e9));
+    auto buses = sim_->virtual_buses();
+    for (std::size_t b = 0; b < buses.size() && b < bus_load_.size(); ++b) {
+      bus_load_[b] = buses[b]->take_load(window);
+    }
+  }
+  publish(info, t_s);
+  ++cycles_;
+}
+
+}  // namespace krhr::rt

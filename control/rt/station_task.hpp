@@ -1,0 +1,53 @@
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+
+#include "control/canopen/drive_set.hpp"
+#include "control/controller/controller.hpp"
+#include "control/rt/control_loop.hpp"
+#include "control/rt/station_channels.hpp"
+#include "control/sim/simulated_robot.hpp"
+
+namespace krhr::rt {
+
+// One control period of the station, on the control thread:
+//   (simulation: advance the simulated robot to this cycle's instant)
+//   SYNC -> feedback (bounded wait) -> commands -> controller -> torques -> publish.
+// Allocation-free; talks to other threads only through StationChannels.
+class StationTask final : public CycleTask {
+ public:
+  // `sim` is null with real drives. `reference_at_parking` makes the task reference the joint
+  // encoders at the parking pose as soon as every drive has reported a position.
+  StationTask(controller::Controller& controller, canopen::DriveSet& drives,
+              sim::SimulatedRobot* sim, StationChannels& channels, bool reference_at_parking);
+
+  void cycle(const CycleInfo& info) noexcept override;
+
+  [[nodiscard]] std::uint64_t cycles() const noexcept { return cycles_; }
+
+ private:
+  class Sink;
+  void collect(const CycleInfo& info, controller::DriveFeedback& fb) noexcept;
+  void forward_drive_events(double t_s) noexcept;
+  void apply_commands(double t_s) noexcept;
+  void apply_drive_request(controller::DriveRequest request) noexcept;
+  void publish(const CycleInfo& info, double t_s) noexcept;
+  void emit(const Event& e) noexcept;
+
+  controller::Controller& controller_;
+  canopen::DriveSet& drives_;
+  sim::SimulatedRobot* sim_;
+  StationChannels& channels_;
+  bool reference_at_parking_;
+  controller::DriveFeedback feedback_;
+  controller::ControllerOutput output_;
+  controller::DriveRequest last_request_ = controller::DriveRequest::kDisable;
+  bool enable_accepted_ = false;
+  std::chrono::nanoseconds sim_origin_{0};
+  std::chrono::nanoseconds origin_{0};
+  std::array<double, 4> bus_load_{};
+  std::uint64_t cycles_ = 0;
+};
+
+}  // namespace krhr::rt

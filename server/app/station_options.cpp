@@ -1,0 +1,156 @@
+#include "server/app/station_options.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+
+namespace krhr::app {
+namespace {
+
+double parse_number(std::string_view option, std::string_view text, double min, double max) {
+  double value = 0;
+  const auto* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || !std::isfinite(value)) {
+    throw UsageError(std::string(option) + " needs a number, got '" + std::string(text) + "'");
+  }
+  if (value < min || value > max) {
+    throw UsageError(std::string(option) + " " + std::string(text) + " is outside " +
+                     std::to_string(min) + ".." + std::to_string(max));
+  }
+  return value;
+}
+
+int parse_int(std::string_view option, std::string_view text, int min, int max) {
+  const double v = parse_number(option, text, min, max);
+  if (v != std::floor(v)) {
+    throw UsageError(std::string(option) + " needs a whole number, got '" + std::string(text) + "'");
+  }
+  return static_cast<int>(v);
+}
+
+std::vector<std::string> split_commas(std::string_view option, std::string_view text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = text.find(',', start);
+    const std::string_view item =
+        text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    if (item.empty()) throw UsageError(std::string(option) + " has an empty interface name");
+    out.emplace_back(item);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view station_usage() {
+  return R"(usage: krhr [serve] [options]
+
+Runs the station: the control loop (simulated robot unless --can is given) and the operator
+station server.
+
+options:
+  --config FILE        robot configuration (default: config/robot.json)
+  --sim                simulated drives and robot (the default when no --can is given)
+  --can LIST           real CAN interfaces, comma separated, one per bus of the plan
+                       (e.g. can0,can1,can2)
+  --can-trace FILE     record every CAN frame of every bus in candump log format
+  --duration SECONDS   run this long, then stop the robot, disable the drives, exit 0
+  --bind ADDRESS       address of the HTTP/WebSocket server (default 127.0.0.1)
+  --port N             port of the server (default 8080; 0 picks a free port)
+  --token TOKEN        operator token (default: $KRHR_TOKEN, else random per launch)
+  --web DIR            folder of the browser UI (default: the installed or source web/)
+  --telemetry-hz HZ    state messages per second to each browser (1..500, default 100)
+  --db FILE            session database (default: $XDG_DATA_HOME/krhr/krhr.db)
+  --log-hz HZ          samples per second written to the database (default 250, 0 = all)
+  --allow-non-rt       run real drives even when real-time scheduling is refused
+  --rt-priority N      SCHED_FIFO priority of the control thread (1..99, default 80)
+  --cpu N              pin the control thread to CPU N
+  --start-mode MODE    hold (enable the drives and hold the robot where it rests) or disabled;
+                       default: hold in simulation, disabled with real drives
+  --print-hz HZ        print the platform pose on stdout HZ times a second (default 1, 0 = never)
+  --help               this text
+)";
+}
+
+StationOptions parse_station_options(std::span<const std::string_view> args) {
+  StationOptions o;
+  bool sim_given = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string_view arg = args[i];
+    std::string_view value;
+    bool has_inline = false;
+    if (const auto eq = arg.find('='); arg.starts_with("--") && eq != std::string_view::npos) {
+      value = arg.substr(eq + 1);
+      arg = arg.substr(0, eq);
+      has_inline = true;
+    }
+    auto next = [&]() -> std::string_view {
+      if (has_inline) return value;
+      if (i + 1 >= args.size()) throw UsageError(std::string(arg) + " needs a value");
+      return args[++i];
+    };
+    auto flag = [&] {
+      if (has_inline) throw UsageError(std::string(arg) + " takes no value");
+    };
+    if (arg == "--help" || arg == "-h") {
+      flag();
+      o.help = true;
+    } else if (arg == "--config") {
+      o.config_path = next();
+    } else if (arg == "--sim") {
+      flag();
+      sim_given = true;
+    } else if (arg == "--can") {
+      o.can_buses = split_commas(arg, next());
+    } else if (arg == "--can-trace") {
+      o.can_trace_path = next();
+    } else if (arg == "--duration") {
+      o.duration_s = parse_number(arg, next(), 0.0, 1e9);
+    } else if (arg == "--bind") {
+      o.bind = next();
+    } else if (arg == "--port") {
+      o.port = parse_int(arg, next(), 0, 65535);
+    } else if (arg == "--token") {
+      o.token = next();
+      if (o.token.empty()) throw UsageError("--token must not be empty");
+    } else if (arg == "--web") {
+      o.web_dir = next();
+    } else if (arg == "--telemetry-hz") {
+      o.telemetry_hz = parse_number(arg, next(), 1.0, 500.0);
+    } else if (arg == "--db") {
+      o.db_path = next();
+    } else if (arg == "--log-hz") {
+      o.log_hz = parse_number(arg, next(), 0.0, 4000.0);
+    } else if (arg == "--allow-non-rt") {
+      flag();
+      o.allow_non_rt = true;
+    } else if (arg == "--rt-priority") {
+      o.rt_priority = parse_int(arg, next(), 1, 99);
+    } else if (arg == "--cpu") {
+      o.cpu = parse_int(arg, next(), 0, 1023);
+    } else if (arg == "--start-mode") {
+      o.start_mode = next();
+      if (o.start_mode != "hold" && o.start_mode != "disabled") {
+        throw UsageError("--start-mode must be hold or disabled, not '" + o.start_mode + "'");
+      }
+    } else if (arg == "--print-hz") {
+      o.print_hz = parse_number(arg, next(), 0.0, 1000.0);
+    } else {
+      throw UsageError("unknown option '" + std::string(args[i]) + "'");
+    }
+  }
+  if (sim_given && !o.can_buses.empty()) {
+    throw UsageError("--sim and --can exclude each other");
+  }
+  o.sim = o.can_buses.empty();
+  if (o.token.empty()) {
+    if (const char* env = std::getenv("KRHR_TOKEN"); env != nullptr && *env != '\0') o.token = env;
+  }
+  return o;
+}
+
+}  // namespace krhr::app

@@ -1,0 +1,44 @@
+#pragma once
+
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace krhr::app {
+
+// Options of `krhr [serve]`. The option names are an interface (README, systemd unit, checks).
+struct StationOptions {
+  std::string config_path;             // --config FILE (default: config/robot.json found near
+                                       // the binary or the installed one)
+  bool sim = true;                     // --sim (default when no --can is given)
+  std::vector<std::string> can_buses;  // --can can0,can1,can2
+  std::string can_trace_path;          // --can-trace FILE
+  std::optional<double> duration_s;    // --duration SECONDS
+  std::string bind = "127.0.0.1";      // --bind ADDRESS
+  int port = 8080;                     // --port N (0: pick a free port)
+  std::string token;                   // --token TOKEN (or KRHR_TOKEN)
+  std::string web_dir;                 // --web DIR
+  double telemetry_hz = 100;           // --telemetry-hz HZ (1..500)
+  std::string db_path;                 // --db FILE
+  double log_hz = 250;                 // --log-hz HZ (0 = every cycle)
+  bool allow_non_rt = false;           // --allow-non-rt
+  int rt_priority = 80;                // --rt-priority 1..99
+  int cpu = -1;                        // --cpu N
+  std::string start_mode;              // --start-mode hold|disabled (default: hold in sim)
+  double print_hz = 1;                 // --print-hz HZ: print the pose on stdout (headless)
+  bool help = false;
+};
+
+// Thrown for an unknown or malformed option; main prints the message and the usage, exit 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+[[nodiscard]] StationOptions parse_station_options(std::span<const std::string_view> args);
+[[nodiscard]] std::string_view station_usage();
+
+}  // namespace krhr::app

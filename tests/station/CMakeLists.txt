@@ -1,0 +1,1 @@
+krhr_add_gtest(NAME station_bring_up_test SOURCES station_bring_up_test.cpp LIBS krhr_station)
