@@ -15,8 +15,8 @@ class Beta3Policy {
   void reset(double beta3) noexcept { target_ = beta3; }
 
   // beta_1, beta_2: the gripper's angles this cycle. Returns the new target.
-  double update(const kin::Geometry& g, bool max_margin, double constant_target,
-                double rate_rad_s, double dt_s, double beta1, double beta2) noexcept;
+  double update(const kin::Geometry& g, bool max_margin, double constant_target, double rate_rad_s,
+                double dt_s, double beta1, double beta2) noexcept;
 
   [[nodiscard]] double target() const noexcept { return target_; }
 

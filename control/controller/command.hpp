@@ -14,20 +14,20 @@ namespace krhr::controller {
 // again, against the controller's state, by the control thread. Fixed size: it crosses threads
 // through a lock-free ring.
 enum class CommandKind : std::uint8_t {
-  kSetMode,      // mode
+  kSetMode,  // mode
   kResetFault,
   kEstop,
-  kSetParam,     // param, value
-  kGripper,      // value = opening [m] (open/close are min/max)
-  kSimHand,      // vec = force [N] + torque [N m] (base, at the platform origin), or spring
+  kSetParam,       // param, value
+  kGripper,        // value = opening [m] (open/close are min/max)
+  kSimHand,        // vec = force [N] + torque [N m] (base, at the platform origin), or spring
   kSimHandSpring,  // vec[0..2] = target p, quat = target orientation
   kSimHandRelease,
-  kShutdown,     // the station stops: motion to rest, drives disabled (also from fault)
+  kShutdown,  // the station stops: motion to rest, drives disabled (also from fault)
 };
 
 struct Command {
   CommandKind kind = CommandKind::kEstop;
-  std::uint64_t id = 0;   // echoed in the result
+  std::uint64_t id = 0;  // echoed in the result
   Mode mode = Mode::kHold;
   ParamId param = ParamId::kCount;
   double value = 0;

@@ -111,7 +111,10 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
       events.emit(e);
       status_.fault = FaultCode::kNone;
       fault_reset_pending_ = true;
-      set_mode(Mode::kDisabled, t_s, events);
+      fault_reset_since_s_ = t_s;
+      // Straight back to hold where the robot is (it has no brakes: disabling would drop it).
+      // The drives are reset and re-enabled first; meanwhile the damped stop continues.
+      set_mode(status_.kinematics_ok ? Mode::kHold : Mode::kDisabled, t_s, events);
       return;
     }
     case CommandKind::kEstop:
@@ -169,23 +172,28 @@ bool Controller::all_enabled(const DriveFeedback& fb) const noexcept {
 }
 
 void Controller::begin_motion(const DriveFeedback& fb) noexcept {
+  margin_floor_ = std::min(params_[ParamId::kMarginStop], walls_.worst_margin - 0.02);
   status_.reference = fb.theta;
   hold_pose_ = measured_.pose;
   beta3_.reset(measured_.beta[2]);
   const double g = std::clamp(measured_.gripper.opening_m, geometry_.grip_min, geometry_.grip_max);
   status_.gripper_command_m = g;
   status_.gripper_reference_m = g;
+  status_.offset_reference_m = measured_.gripper.offset_m;
 }
 
 void Controller::ramp_gripper(double dt_s) noexcept {
   const double step = params_[ParamId::kGripperSpeed] * dt_s;
   const double error = status_.gripper_command_m - status_.gripper_reference_m;
   status_.gripper_reference_m += std::clamp(error, -step, step);
+  // The jaw offset is pulled back to centre (GEOMETRY.md 6.3) at the same speed.
+  status_.offset_reference_m -= std::clamp(status_.offset_reference_m, -step, step);
 }
 
 void Controller::hold_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
-  if (kin::solve_ik_gripper(geometry_, hold_pose_, status_.gripper_reference_m, 0.0,
-                            status_.beta3_target, candidate_) == kin::KinStatus::kOk) {
+  if (kin::solve_ik_gripper(geometry_, hold_pose_, status_.gripper_reference_m,
+                            status_.offset_reference_m, status_.beta3_target,
+                            candidate_) == kin::KinStatus::kOk) {
     status_.reference = candidate_.theta;
   }
   torque = params_[ParamId::kHoldStiffness] * (status_.reference - fb.theta) -
@@ -193,17 +201,54 @@ void Controller::hold_law(const DriveFeedback& fb, kin::Theta& torque) noexcept 
 }
 
 void Controller::guide_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
-  if (kin::solve_ik_gripper(geometry_, measured_.pose, status_.gripper_reference_m, 0.0,
-                            status_.beta3_target, candidate_) == kin::KinStatus::kOk) {
+  if (kin::solve_ik_gripper(geometry_, measured_.pose, status_.gripper_reference_m,
+                            status_.offset_reference_m, status_.beta3_target,
+                            candidate_) == kin::KinStatus::kOk) {
     update_reference(candidate_.theta, fb.theta_dot, params_[ParamId::kVelocityThreshold],
                      params_[ParamId::kPositionThreshold], status_.reference);
   }
   kin::Wrench damping;
   damping.head<3>() = -params_[ParamId::kGuideDampingLinear] * status_.twist.head<3>();
   damping.tail<3>() = -params_[ParamId::kGuideDampingAngular] * status_.twist.tail<3>();
+  // Soft speed limits: beyond them every extra m/s (rad/s) is resisted steeply.
+  const auto overspeed = [](const kin::Vector3d& v, double limit, double gain) -> kin::Vector3d {
+    const double speed = v.norm();
+    if (speed <= limit) return kin::Vector3d::Zero();
+    return -gain * (speed - limit) * v / speed;
+  };
+  damping.head<3>() += overspeed(status_.twist.head<3>(), params_[ParamId::kGuideSpeedLimit],
+                                 config_.overspeed_damping_Ns_m);
+  damping.tail<3>() += overspeed(status_.twist.tail<3>(), params_[ParamId::kGuideAngularSpeedLimit],
+                                 config_.overspeed_damping_Nms_rad);
   torque = params_[ParamId::kGuideStiffness] * (status_.reference - fb.theta) -
            params_[ParamId::kGuideJointDamping] * fb.theta_dot +
-           kin::joint_torques_for_wrench(measured_, damping) + status_.gravity_Nm;
+           kin::joint_torques_for_wrench(measured_, damping) + status_.gravity_Nm +
+           redundancy_damping(fb);
+}
+
+kin::Theta Controller::redundancy_damping(const DriveFeedback& fb) noexcept {
+  // The joint motion that moves the platform with beta held fixed; the rest of theta_dot only
+  // turns the redundant links. Damping that rest steadies beta without resisting the operator.
+  kin::Theta pose_rates;
+  if (kin::inverse_velocity(geometry_, measured_, status_.twist, kin::Beta::Zero(), pose_rates) !=
+      kin::KinStatus::kOk) {
+    return kin::Theta::Zero();
+  }
+  return -params_[ParamId::kRedundancyDamping] * (fb.theta_dot - pose_rates);
+}
+
+void Controller::stop_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
+  // Damped stop: no stiffness on the pose, damping only; the redundant angles stay pulled to
+  // their targets, since nothing else keeps the platform out of a type II singularity.
+  torque = -config_.stop_damping_Nms * fb.theta_dot + status_.gravity_Nm;
+  if (!status_.kinematics_ok) return;
+  if (kin::solve_ik_gripper(geometry_, measured_.pose, status_.gripper_reference_m,
+                            status_.offset_reference_m, status_.beta3_target,
+                            candidate_) == kin::KinStatus::kOk) {
+    status_.reference = candidate_.theta;
+    torque +=
+        params_[ParamId::kGuideStiffness] * (status_.reference - fb.theta) + redundancy_damping(fb);
+  }
 }
 
 void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
@@ -214,7 +259,7 @@ void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
     overrun_window_t_s_ = t_s;
     overruns_window_start_ = fb.overruns;
   }
-  if (!is_motion_mode(mode)) return;
+  if (!is_motion_mode(mode) || fault_reset_pending_) return;
   if (fb.silent) return raise_fault(FaultCode::kDriveSilent, t_s, events);
   if (fb.bus_fault) return raise_fault(FaultCode::kBusFault, t_s, events);
   if (std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; })) {
@@ -274,8 +319,12 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
   if (status_.kinematics_ok) {
     status_.twist = measured_.forward_velocity_map * fb.theta_dot;
     status_.gravity_Nm = kin::gravity_compensation_torques(measured_, config_.payload);
+    // Started (or re-enabled) below the stop level, the robot may only climb out: the level
+    // that faults follows the margin upwards until it is back at margin_stop.
+    const double stop = params_[ParamId::kMarginStop];
+    margin_floor_ = std::min(stop, std::max(margin_floor_, walls_.worst_margin - 0.02));
     evaluate_walls(geometry_, config_, measured_, fb.theta_dot, params_[ParamId::kMarginWarn],
-                   params_[ParamId::kMarginStop], walls_);
+                   margin_floor_, walls_);
   } else {
     status_.twist.setZero();
     status_.gravity_Nm.setZero();
@@ -295,8 +344,15 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
   kin::Theta wanted = kin::Theta::Zero();
   switch (status_.mode) {
     case Mode::kDisabled: {
-      const bool faulted = std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
-      if (fault_reset_pending_ && !faulted) fault_reset_pending_ = false;
+      // A fault reset is requested for at least a few cycles (the drives act on the rising edge
+      // of controlword bit 7, one cycle later) and until every drive reports clear, for at most 1
+      // s.
+      const bool faulted =
+          fb.silent || std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
+      if (fault_reset_pending_ && t_s - fault_reset_since_s_ > 0.01 &&
+          (!faulted || t_s - fault_reset_since_s_ > 1.0)) {
+        fault_reset_pending_ = false;
+      }
       out.drives = fault_reset_pending_ ? DriveRequest::kFaultReset : DriveRequest::kDisable;
       status_.enabling = false;
       if (finite) status_.reference = fb.theta;
@@ -304,23 +360,30 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
       break;
     }
     case Mode::kFault: {
-      const bool faulted = std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
+      const bool faulted =
+          std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
       out.drives = faulted ? DriveRequest::kDisable : DriveRequest::kEnable;
-      if (finite) wanted = -config_.stop_damping_Nms * fb.theta_dot + status_.gravity_Nm;
+      if (finite) stop_law(fb, wanted);
       break;
     }
     case Mode::kHold:
     case Mode::kGuide:
     case Mode::kJog:
     case Mode::kPlayback: {
-      out.drives = DriveRequest::kEnable;
-      if (!all_enabled(fb)) {
+      const bool faulted =
+          fb.silent || std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
+      if (fault_reset_pending_ && t_s - fault_reset_since_s_ > 0.01 &&
+          (!faulted || t_s - fault_reset_since_s_ > 1.0)) {
+        fault_reset_pending_ = false;
+      }
+      out.drives = fault_reset_pending_ ? DriveRequest::kFaultReset : DriveRequest::kEnable;
+      if (fault_reset_pending_ || !all_enabled(fb)) {
         if (!status_.enabling) {
           status_.enabling = true;
           enabling_since_s_ = t_s;
         }
-        if (finite) status_.reference = fb.theta;
-        status_.torque_Nm.setZero();
+        // Drives already enabled keep the robot in a damped stop until all are back.
+        if (finite) stop_law(fb, wanted);
         if (t_s - enabling_since_s_ > config_.enable_timeout_s) {
           raise_fault(FaultCode::kDriveFault, t_s, events);
         }
@@ -332,12 +395,11 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
         begin_motion(fb);
       }
       ramp_gripper(dt_s);
-      const kin::Beta beta_grip = kin::beta_from_gripper(geometry_, status_.gripper_reference_m,
-                                                         0.0, status_.beta3_target);
-      status_.beta3_target =
-          beta3_.update(geometry_, params_[ParamId::kBeta3Mode] >= 0.5,
-                        params_[ParamId::kBeta3Target], params_[ParamId::kBeta3Rate], dt_s,
-                        beta_grip[0], beta_grip[1]);
+      const kin::Beta beta_grip = kin::beta_from_gripper(
+          geometry_, status_.gripper_reference_m, status_.offset_reference_m, status_.beta3_target);
+      status_.beta3_target = beta3_.update(
+          geometry_, params_[ParamId::kBeta3Mode] >= 0.5, params_[ParamId::kBeta3Target],
+          params_[ParamId::kBeta3Rate], dt_s, beta_grip[0], beta_grip[1]);
       if (status_.mode == Mode::kGuide) {
         guide_law(fb, wanted);
       } else {
@@ -347,7 +409,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
       break;
     }
   }
-  if (status_.mode == Mode::kDisabled || (status_.enabling && is_motion_mode(status_.mode))) {
+  if (status_.mode == Mode::kDisabled) {
     out.torque_Nm.setZero();
   } else {
     finish_torque(dt_s, wanted, out);

@@ -17,16 +17,17 @@ namespace krhr::controller {
 struct ControllerStatus {
   Mode mode = Mode::kDisabled;
   FaultCode fault = FaultCode::kNone;
-  bool enabling = false;             // a motion mode waits for the drives to be enabled
-  bool kinematics_ok = false;        // forward kinematics of the measured joints succeeded
+  bool enabling = false;       // a motion mode waits for the drives to be enabled
+  bool kinematics_ok = false;  // forward kinematics of the measured joints succeeded
   kin::Theta reference = kin::Theta::Zero();
   kin::Theta torque_Nm = kin::Theta::Zero();
   kin::Theta gravity_Nm = kin::Theta::Zero();
   kin::Theta external_torque_Nm = kin::Theta::Zero();  // estimate, low-pass filtered
   kin::Twist twist = kin::Twist::Zero();               // measured platform twist
   double beta3_target = 0;
-  double gripper_command_m = 0;      // what the operator asked for
-  double gripper_reference_m = 0;    // rate-limited towards the command
+  double gripper_command_m = 0;    // what the operator asked for
+  double gripper_reference_m = 0;  // rate-limited towards the command
+  double offset_reference_m = 0;   // jaw offset, rate-limited towards 0
   double worst_margin = 0;
   bool singularity_wall_active = false;
   bool contact = false;
@@ -59,6 +60,8 @@ class Controller {
   void begin_motion(const DriveFeedback& feedback) noexcept;
   void hold_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
   void guide_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
+  void stop_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
+  [[nodiscard]] kin::Theta redundancy_damping(const DriveFeedback& feedback) noexcept;
   void supervise(double t_s, double dt_s, const DriveFeedback& feedback,
                  EventSink& events) noexcept;
   void finish_torque(double dt_s, const kin::Theta& wanted, ControllerOutput& output) noexcept;
@@ -78,6 +81,8 @@ class Controller {
   std::uint64_t overruns_window_start_ = 0;
   double overrun_window_t_s_ = 0;
   bool fault_reset_pending_ = false;
+  double margin_floor_ = 0;  // margin that faults (margin_stop, or lower after a start below it)
+  double fault_reset_since_s_ = 0;
   bool last_positions_known_ = true;
   bool shutting_down_ = false;
   double shutdown_since_s_ = 0;

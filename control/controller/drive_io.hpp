@@ -12,13 +12,13 @@ namespace krhr::controller {
 struct DriveFeedback {
   kin::Theta theta = kin::Theta::Zero();      // joint angles [rad]
   kin::Theta theta_dot = kin::Theta::Zero();  // joint rates [rad/s]
-  std::array<bool, 9> fresh{};     // feedback of this cycle arrived
-  std::array<bool, 9> enabled{};   // CiA 402 operation enabled
-  std::array<bool, 9> faulted{};   // CiA 402 fault or fault reaction active
-  bool positions_known = true;     // joint offsets set (parking pose or homing)
-  bool silent = false;             // a drive missed more cycles than allowed
-  bool bus_fault = false;          // bus-off or another bus condition that stops traffic
-  std::uint64_t overruns = 0;      // control periods missed so far (from the loop)
+  std::array<bool, 9> fresh{};                // feedback of this cycle arrived
+  std::array<bool, 9> enabled{};              // CiA 402 operation enabled
+  std::array<bool, 9> faulted{};              // CiA 402 fault or fault reaction active
+  bool positions_known = true;                // joint offsets set (parking pose or homing)
+  bool silent = false;                        // a drive missed more cycles than allowed
+  bool bus_fault = false;                     // bus-off or another bus condition that stops traffic
+  std::uint64_t overruns = 0;                 // control periods missed so far (from the loop)
 };
 
 enum class DriveRequest : std::uint8_t {

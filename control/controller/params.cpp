@@ -6,19 +6,25 @@ namespace krhr::controller {
 namespace {
 
 constexpr std::array<ParamInfo, kParamCount> kTable{{
-    {ParamId::kGuideDampingLinear, "guide_damping_linear", "N s/m", 0.0, 60.0, 18.0, false,
+    {ParamId::kGuideDampingLinear, "guide_damping_linear", "N s/m", 0.0, 60.0, 6.0, false,
      "Translational damping felt while guiding the platform by hand"},
     {ParamId::kGuideDampingAngular, "guide_damping_angular", "N m s/rad", 0.0, 2.0, 0.12, false,
      "Rotational damping felt while guiding the platform by hand"},
     {ParamId::kGuideJointDamping, "guide_joint_damping", "N m s/rad", 0.0, 0.2, 0.004, false,
      "Small joint damping added in guide"},
+    {ParamId::kGuideSpeedLimit, "guide_speed_limit", "m/s", 0.02, 1.0, 0.12, true,
+     "Hand-guiding speed above which the damping grows steeply (soft speed limit)"},
+    {ParamId::kGuideAngularSpeedLimit, "guide_angular_speed_limit", "rad/s", 0.1, 10.0, 1.2, true,
+     "Hand-guiding angular speed above which the damping grows steeply"},
     {ParamId::kGuideStiffness, "guide_stiffness", "N m/rad", 0.0, 60.0, 12.0, true,
      "Joint stiffness towards the guide reference (redundancy pull and rest hold)"},
+    {ParamId::kRedundancyDamping, "redundancy_damping", "N m s/rad", 0.0, 1.0, 0.15, false,
+     "Joint damping of the redundant motions only (beta_3, jaws): the operator does not feel it"},
     {ParamId::kVelocityThreshold, "velocity_threshold", "rad/s", 0.001, 1.0, 0.03, false,
      "Reference update: the reference follows a joint moving faster than this"},
     {ParamId::kPositionThreshold, "position_threshold", "rad", 0.0, 0.1, 0.004, false,
      "Reference update: at rest, an offset larger than this is adopted as the new reference"},
-    {ParamId::kHoldStiffness, "hold_stiffness", "N m/rad", 0.0, 120.0, 40.0, true,
+    {ParamId::kHoldStiffness, "hold_stiffness", "N m/rad", 0.0, 120.0, 60.0, true,
      "Joint stiffness in hold, jog and playback"},
     {ParamId::kHoldDamping, "hold_damping", "N m s/rad", 0.0, 2.0, 0.25, true,
      "Joint damping in hold, jog and playback"},
@@ -46,11 +52,23 @@ constexpr std::array<ParamInfo, kParamCount> kTable{{
      "Speed limit of commanded gripper motions"},
 }};
 
+constexpr bool table_in_id_order() {
+  for (std::size_t i = 0; i < kTable.size(); ++i) {
+    if (static_cast<std::size_t>(kTable[i].id) != i) return false;
+  }
+  return true;
+}
+static_assert(table_in_id_order(), "kTable must list the parameters in ParamId order");
+
 }  // namespace
 
-const std::array<ParamInfo, kParamCount>& param_table() noexcept { return kTable; }
+const std::array<ParamInfo, kParamCount>& param_table() noexcept {
+  return kTable;
+}
 
-const ParamInfo& param_info(ParamId id) noexcept { return kTable[static_cast<std::size_t>(id)]; }
+const ParamInfo& param_info(ParamId id) noexcept {
+  return kTable[static_cast<std::size_t>(id)];
+}
 
 std::optional<ParamId> param_from_name(std::string_view name) noexcept {
   for (const auto& p : kTable) {
@@ -61,7 +79,8 @@ std::optional<ParamId> param_from_name(std::string_view name) noexcept {
 
 ParamSet default_params() noexcept {
   ParamSet set;
-  for (const auto& p : kTable) set[p.id] = p.default_value;
+  for (const auto& p : kTable)
+    set[p.id] = p.default_value;
   return set;
 }
 
@@ -87,10 +106,14 @@ ParamCheck check_param(const ParamSet& current, ParamId id, double value) noexce
 
 std::string_view to_string(ParamCheck check) noexcept {
   switch (check) {
-    case ParamCheck::kOk: return "ok";
-    case ParamCheck::kNotFinite: return "value is not a finite number";
-    case ParamCheck::kOutOfRange: return "value is outside the allowed range";
-    case ParamCheck::kNotAnInteger: return "value must be 0 or 1";
+    case ParamCheck::kOk:
+      return "ok";
+    case ParamCheck::kNotFinite:
+      return "value is not a finite number";
+    case ParamCheck::kOutOfRange:
+      return "value is outside the allowed range";
+    case ParamCheck::kNotAnInteger:
+      return "value must be 0 or 1";
     case ParamCheck::kInconsistent:
       return "value conflicts with its partner (margin_stop < margin_warn, contact_torque < "
              "collision_torque)";

@@ -13,16 +13,19 @@ enum class ParamId : std::uint8_t {
   kGuideDampingLinear,   // Cartesian damping in guide, translation
   kGuideDampingAngular,  // Cartesian damping in guide, rotation
   kGuideJointDamping,    // small joint damping in guide
-  kGuideStiffness,       // joint stiffness of the reference tracking in guide
-  kVelocityThreshold,    // reference update: follow while faster than this
-  kPositionThreshold,    // reference update: at rest, adopt the rest position beyond this
+  kGuideSpeedLimit,      // above this platform speed the damping grows steeply
+  kGuideAngularSpeedLimit,
+  kGuideStiffness,     // joint stiffness of the reference tracking in guide
+  kRedundancyDamping,  // damping of the redundant motions (beta) in guide and stops
+  kVelocityThreshold,  // reference update: follow while faster than this
+  kPositionThreshold,  // reference update: at rest, adopt the rest position beyond this
   kHoldStiffness,
   kHoldDamping,
   kTorqueLimit,
   kTorqueRateLimit,
-  kBeta3Mode,            // 0 = constant, 1 = maximise the platform margin
+  kBeta3Mode,  // 0 = constant, 1 = maximise the platform margin
   kBeta3Target,
-  kBeta3Rate,            // rate limit of the beta_3 target in max-margin mode
+  kBeta3Rate,  // rate limit of the beta_3 target in max-margin mode
   kMarginWarn,
   kMarginStop,
   kContactTorque,

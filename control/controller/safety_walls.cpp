@@ -96,7 +96,10 @@ void singularity_walls(const kin::Geometry& g, const ControllerConfig& c,
     const double approach_rate = grad.dot(kin::leg_theta(theta_dot, leg));  // dm/dt
     const double push = c.singularity_wall_torque_Nm * depth * depth +
                         c.singularity_wall_damping_Nms * std::max(0.0, -approach_rate) / norm;
-    out.torque_Nm.segment<3>(3 * leg) += push * dir;
+    // Inside the wall the leg is also damped in every direction, so that a steady push does
+    // not slide the platform along the wall: it comes to rest there.
+    out.torque_Nm.segment<3>(3 * leg) +=
+        push * dir - c.singularity_wall_drag_Nms * depth * kin::leg_theta(theta_dot, leg);
   }
   out.worst_margin = std::min(out.worst_margin, s.platform_margin.inv_cond);
   if (out.worst_margin < stop) out.violation = FaultCode::kMarginStop;
@@ -114,8 +117,7 @@ double leg_min_margin(const kin::Geometry& g, int leg, const kin::Vector3d& thet
 
 void evaluate_walls(const kin::Geometry& g, const ControllerConfig& config,
                     const kin::KinematicsState& state, const kin::Theta& theta_dot,
-                    double margin_warn, double margin_stop,
-                    WallResult& result) noexcept {
+                    double margin_warn, double margin_stop, WallResult& result) noexcept {
   result = WallResult{};
   joint_walls(g, config, state.theta, result);
   velocity_walls(config, theta_dot, result);

@@ -12,7 +12,7 @@ namespace krhr::controller {
 struct WallResult {
   kin::Theta torque_Nm = kin::Theta::Zero();
   FaultCode violation = FaultCode::kNone;  // first hard limit passed, if any
-  double worst_margin = 1.0;                // smallest of every leg margin and the platform's
+  double worst_margin = 1.0;               // smallest of every leg margin and the platform's
   bool singularity_wall_active = false;
 };
 
@@ -20,8 +20,7 @@ struct WallResult {
 // margin_warn / margin_stop from the live parameters.
 void evaluate_walls(const kin::Geometry& g, const ControllerConfig& config,
                     const kin::KinematicsState& state, const kin::Theta& theta_dot,
-                    double margin_warn, double margin_stop,
-                    WallResult& result) noexcept;
+                    double margin_warn, double margin_stop, WallResult& result) noexcept;
 
 // The smallest leg margin (I1, I2, I3, II) of leg `leg` at joint angles `theta_leg`, or a
 // negative value when the leg's kinematics fail there.

@@ -20,8 +20,8 @@ struct LegSnapshot {
 };
 
 struct DriveSnapshot {
-  std::uint8_t state = 0;     // CiA 402 state (canopen::Cia402State as an integer)
-  bool fresh = false;         // feedback arrived this cycle
+  std::uint8_t state = 0;  // CiA 402 state (canopen::Cia402State as an integer)
+  bool fresh = false;      // feedback arrived this cycle
   bool fault = false;
   std::uint16_t error_code = 0;  // last EMCY / 0x603F error code
 };

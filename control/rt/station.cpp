@@ -13,7 +13,8 @@ namespace {
 
 std::vector<std::string> bus_names(const config::DrivesConfig& drives) {
   std::vector<std::string> names;
-  for (const auto& b : drives.buses) names.push_back(b.name);
+  for (const auto& b : drives.buses)
+    names.push_back(b.name);
   return names;
 }
 
@@ -27,14 +28,15 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
   if (settings_.can_interfaces.empty()) {
     sim_ = std::make_unique<sim::SimulatedRobot>(settings_.geometry, settings_.physics,
                                                  settings_.drives);
-    for (can::CanBus* b : sim_->host_buses()) buses_.push_back(b);
+    for (can::CanBus* b : sim_->host_buses())
+      buses_.push_back(b);
     clock_ = &sim_->clock();
   } else {
     if (settings_.can_interfaces.size() != settings_.drives.buses.size()) {
-      throw std::invalid_argument(
-          "--can names " + std::to_string(settings_.can_interfaces.size()) +
-          " interfaces but the drive plan has " + std::to_string(settings_.drives.buses.size()) +
-          " buses (one interface per bus, in plan order)");
+      throw std::invalid_argument("--can names " + std::to_string(settings_.can_interfaces.size()) +
+                                  " interfaces but the drive plan has " +
+                                  std::to_string(settings_.drives.buses.size()) +
+                                  " buses (one interface per bus, in plan order)");
     }
     for (std::size_t i = 0; i < settings_.can_interfaces.size(); ++i) {
       settings_.drives.buses[i].name = settings_.can_interfaces[i];
@@ -46,8 +48,8 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
   }
 
   if (!settings_.can_trace_path.empty()) {
-    trace_ = std::make_unique<can::TraceRecorder>(settings_.can_trace_path,
-                                                  bus_names(settings_.drives));
+    trace_ =
+        std::make_unique<can::TraceRecorder>(settings_.can_trace_path, bus_names(settings_.drives));
     can::TraceClock trace_clock = can::wall_clock_now;
     if (sim_ != nullptr) {
       // Simulated frames carry simulated time, anchored at the wall clock of the start.
@@ -56,9 +58,8 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
       trace_clock = [origin, sim] { return origin + sim->now(); };
     }
     for (std::size_t i = 0; i < buses_.size(); ++i) {
-      traced_.push_back(std::make_unique<can::TracingBus>(*buses_[i], *trace_,
-                                                          settings_.drives.buses[i].name,
-                                                          trace_clock));
+      traced_.push_back(std::make_unique<can::TracingBus>(
+          *buses_[i], *trace_, settings_.drives.buses[i].name, trace_clock));
       buses_[i] = traced_.back().get();
     }
   }
@@ -91,7 +92,8 @@ Station::~Station() {
 }
 
 void Station::run_cycles(std::uint64_t cycles) noexcept {
-  if (!loop_) loop_ = std::make_unique<ControlLoop>(settings_.drives.rate_hz, stepped_clock_, *task_);
+  if (!loop_)
+    loop_ = std::make_unique<ControlLoop>(settings_.drives.rate_hz, stepped_clock_, *task_);
   loop_->run_cycles(cycles);
 }
 

@@ -12,15 +12,14 @@ namespace krhr::rt {
 // Every hand-off between the control thread and the rest of the process. All bounded, all
 // lock-free on the control thread's side; every overflow is counted by the ring itself.
 struct StationChannels {
-  explicit StationChannels(std::size_t sample_capacity = 8192)
-      : samples(sample_capacity) {}
+  explicit StationChannels(std::size_t sample_capacity = 8192) : samples(sample_capacity) {}
 
-  SpscRing<controller::Command> commands{256};            // server -> control
-  SpscRing<controller::CommandResult> results{256};       // control -> server
-  SpscRing<Event> events_for_store{1024};                 // control -> logger
-  SpscRing<Event> events_for_server{1024};                // control -> server
-  SpscRing<Sample> samples;                               // control -> logger (every cycle)
-  SeqLock<StateSnapshot> state;                           // control -> anyone (latest)
+  SpscRing<controller::Command> commands{256};       // server -> control
+  SpscRing<controller::CommandResult> results{256};  // control -> server
+  SpscRing<Event> events_for_store{1024};            // control -> logger
+  SpscRing<Event> events_for_server{1024};           // control -> server
+  SpscRing<Sample> samples;                          // control -> logger (every cycle)
+  SeqLock<StateSnapshot> state;                      // control -> anyone (latest)
 };
 
 }  // namespace krhr::rt

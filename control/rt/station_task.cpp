@@ -7,11 +7,14 @@
 namespace krhr::rt {
 namespace {
 
-void copy3(const kin::Vector3d& v, Vec3& out) noexcept { out = {v.x(), v.y(), v.z()}; }
+void copy3(const kin::Vector3d& v, Vec3& out) noexcept {
+  out = {v.x(), v.y(), v.z()};
+}
 
 template <std::size_t N>
 void copy9(const kin::Theta& v, std::array<double, N>& out) noexcept {
-  for (int j = 0; j < 9; ++j) out[static_cast<std::size_t>(j)] = v[j];
+  for (int j = 0; j < 9; ++j)
+    out[static_cast<std::size_t>(j)] = v[j];
 }
 
 }  // namespace
@@ -100,10 +103,10 @@ void StationTask::apply_commands(double t_s) noexcept {
         } else if (c.kind == controller::CommandKind::kSimHandSpring) {
           hand.kind = sim::HandInput::Kind::kSpring;
           hand.spring_target.p = kin::Vector3d(c.vec[0], c.vec[1], c.vec[2]);
-          hand.spring_target.Q = Eigen::Quaterniond(c.quat_wxyz[0], c.quat_wxyz[1], c.quat_wxyz[2],
-                                                    c.quat_wxyz[3])
-                                     .normalized()
-                                     .toRotationMatrix();
+          hand.spring_target.Q =
+              Eigen::Quaterniond(c.quat_wxyz[0], c.quat_wxyz[1], c.quat_wxyz[2], c.quat_wxyz[3])
+                  .normalized()
+                  .toRotationMatrix();
         }
         sim_->set_hand(hand);
       }
@@ -246,7 +249,8 @@ void StationTask::cycle(const CycleInfo& info) noexcept {
   (void)drives_.send_commands(
       std::span<const double>(output_.torque_Nm.data(), static_cast<std::size_t>(9)));
   if (sim_ != nullptr && info.seq % 100 == 99) {
-    const auto window = std::chrono::nanoseconds(static_cast<std::int64_t>(100 * info.period_s * 1e9));
+    const auto window =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(100 * info.period_s * 1e9));
     auto buses = sim_->virtual_buses();
     for (std::size_t b = 0; b < buses.size() && b < bus_load_.size(); ++b) {
       bus_load_[b] = buses[b]->take_load(window);

@@ -10,7 +10,7 @@ namespace krhr::sim {
 // Physical parameters of the simulated robot (DESIGN.md section 4). The legs are counterbalanced,
 // so gravity acts only on the platform; each leg link is lumped into an inertia on its joint.
 struct RobotDynamicsParams {
-  double platform_mass_kg = 0.6;                                   // platform without the jaws
+  double platform_mass_kg = 0.3;                                   // platform without the jaws
   kin::Vector3d platform_com_m = kin::Vector3d(0.01, 0.0, -0.01);  // platform frame
   kin::Vector3d platform_inertia_kgm2 = kin::Vector3d(8e-4, 8e-4, 1.2e-3);  // about the COM, diag
   // Each jaw is a point mass at the platform COM (carried rigidly, and it adds gravity) that

@@ -11,10 +11,12 @@ constexpr double kHardStopStiffness_Nm_rad = 60.0;
 constexpr double kHardStopDamping_Nms_rad = 0.6;
 
 double hard_stop(double angle, double rate, const kin::Range& range) noexcept {
-  if (angle > range.max) return -kHardStopStiffness_Nm_rad * (angle - range.max) -
-                                kHardStopDamping_Nms_rad * std::max(0.0, rate);
-  if (angle < range.min) return kHardStopStiffness_Nm_rad * (range.min - angle) -
-                                kHardStopDamping_Nms_rad * std::min(0.0, rate);
+  if (angle > range.max)
+    return -kHardStopStiffness_Nm_rad * (angle - range.max) -
+           kHardStopDamping_Nms_rad * std::max(0.0, rate);
+  if (angle < range.min)
+    return kHardStopStiffness_Nm_rad * (range.min - angle) -
+           kHardStopDamping_Nms_rad * std::min(0.0, rate);
   return 0.0;
 }
 
@@ -66,7 +68,8 @@ SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamic
   if (drives.parking_pose_rad.size() != 9) {
     throw std::invalid_argument("drives.parking_pose_rad must hold 9 angles");
   }
-  for (std::size_t j = 0; j < 9; ++j) parking_[static_cast<int>(j)] = drives.parking_pose_rad[j];
+  for (std::size_t j = 0; j < 9; ++j)
+    parking_[static_cast<int>(j)] = drives.parking_pose_rad[j];
   if (dynamics_.reset(parking_) != DynamicsStatus::kOk) {
     throw std::invalid_argument(
         "drives.parking_pose_rad is not a configuration the kinematics can solve");
@@ -94,16 +97,21 @@ SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamic
       ++joint;
     }
   }
-  for (auto& b : buses_) bus_ptrs_.push_back(b.get());
-  for (auto& p : host_ports_) host_ptrs_.push_back(p.get());
+  for (auto& b : buses_)
+    bus_ptrs_.push_back(b.get());
+  for (auto& p : host_ports_)
+    host_ptrs_.push_back(p.get());
   max_step_ = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / drives.rate_hz));
 }
 
 SimulatedRobot::~SimulatedRobot() {
-  for (auto& d : drives_) d->disconnect();
+  for (auto& d : drives_)
+    d->disconnect();
 }
 
-canopen::Clock& SimulatedRobot::clock() noexcept { return *clock_; }
+canopen::Clock& SimulatedRobot::clock() noexcept {
+  return *clock_;
+}
 
 void SimulatedRobot::step_physics(double dt_s) noexcept {
   kin::Theta torque = kin::Theta::Zero();
@@ -118,15 +126,20 @@ void SimulatedRobot::step_physics(double dt_s) noexcept {
   const kin::Theta& th = dynamics_.theta();
   const kin::Theta& thd = dynamics_.theta_dot();
   const kin::Range* limits[3] = {&geometry_.lim_th1, &geometry_.lim_th2, &geometry_.lim_th3};
-  for (int j = 0; j < 9; ++j) torque[j] += hard_stop(th[j], thd[j], *limits[j % 3]);
+  for (int j = 0; j < 9; ++j)
+    torque[j] += hard_stop(th[j], thd[j], *limits[j % 3]);
 
   switch (hand_.kind) {
-    case HandInput::Kind::kNone: last_hand_ = HandWrench{}; break;
-    case HandInput::Kind::kWrench: last_hand_ = hand_.wrench; break;
+    case HandInput::Kind::kNone:
+      last_hand_ = HandWrench{};
+      break;
+    case HandInput::Kind::kWrench:
+      last_hand_ = hand_.wrench;
+      break;
     case HandInput::Kind::kSpring:
-      last_hand_ = spring_wrench(dynamics_.pose(), dynamics_.twist(), hand_.spring_target,
-                                 hand_.k_lin_N_m, hand_.d_lin_Ns_m, hand_.k_rot_Nm_rad,
-                                 hand_.d_rot_Nms_rad);
+      last_hand_ =
+          spring_wrench(dynamics_.pose(), dynamics_.twist(), hand_.spring_target, hand_.k_lin_N_m,
+                        hand_.d_lin_Ns_m, hand_.k_rot_Nm_rad, hand_.d_rot_Nms_rad);
       break;
   }
   status_ = dynamics_.step(dt_s, torque, last_hand_);
@@ -143,7 +156,8 @@ void SimulatedRobot::advance_to(std::chrono::nanoseconds t) noexcept {
       drives_[j]->set_motor_state(th[static_cast<int>(j)], live_ ? thd[static_cast<int>(j)] : 0.0);
       drives_[j]->advance_time(dt);
     }
-    for (auto& bus : buses_) bus->advance_time(dt);
+    for (auto& bus : buses_)
+      bus->advance_time(dt);
   }
 }
 

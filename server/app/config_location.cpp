@@ -3,7 +3,6 @@
 #include <system_error>
 #include <vector>
 
-
 namespace krhr::app {
 
 std::filesystem::path locate_data_path(const std::string& relative) {
@@ -13,7 +12,7 @@ std::filesystem::path locate_data_path(const std::string& relative) {
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path dir = exe.parent_path();
-    candidates.push_back(dir / ".." / ".." / relative);      // build/<preset>/krhr
+    candidates.push_back(dir / ".." / ".." / relative);              // build/<preset>/krhr
     candidates.push_back(dir / ".." / "share" / "krhr" / relative);  // <prefix>/bin/krhr
   }
   candidates.push_back(fs::current_path(ec) / relative);

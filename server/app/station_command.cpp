@@ -21,7 +21,9 @@ namespace krhr::app {
 namespace {
 
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
+void on_signal(int) {
+  g_stop.store(true);
+}
 
 rt::StationSettings settings_from(const StationOptions& o, const std::string& config_path) {
   const config::RobotConfig robot = config::load_robot_config(config_path);
@@ -73,7 +75,9 @@ int run_station(std::span<const std::string_view> args) {
             << " robot, " << station.settings().drives.rate_hz << " Hz, config " << config_path
             << "\n"
             << canopen::format_bus_plan(station.bus_plan());
-  for (const auto& line : station.bring_up_report().lines) std::cout << "  " << line << "\n";
+  for (const auto& line : station.bring_up_report().lines)
+    std::cout << "  " << line << "\n";
+
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -24,7 +24,8 @@ double parse_number(std::string_view option, std::string_view text, double min, 
 int parse_int(std::string_view option, std::string_view text, int min, int max) {
   const double v = parse_number(option, text, min, max);
   if (v != std::floor(v)) {
-    throw UsageError(std::string(option) + " needs a whole number, got '" + std::string(text) + "'");
+    throw UsageError(std::string(option) + " needs a whole number, got '" + std::string(text) +
+                     "'");
   }
   return static_cast<int>(v);
 }
@@ -34,8 +35,8 @@ std::vector<std::string> split_commas(std::string_view option, std::string_view 
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string_view item =
-        text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const std::string_view item = text.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     if (item.empty()) throw UsageError(std::string(option) + " has an empty interface name");
     out.emplace_back(item);
     if (comma == std::string_view::npos) break;

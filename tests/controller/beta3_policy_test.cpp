@@ -40,7 +40,8 @@ TEST(Beta3Policy, MaxMarginModeNeverEndsBelowTheConstantAndClimbsFromAPoorStart)
     const Beta b = krhr::kin::beta_from_gripper(g, opening, 0.0, g.beta_nom[2]);
     Beta3Policy policy;
     policy.reset(g.beta_nom[2]);
-    for (int i = 0; i < 3000; ++i) policy.update(g, true, g.beta_nom[2], 0.3, 0.001, b[0], b[1]);
+    for (int i = 0; i < 3000; ++i)
+      policy.update(g, true, g.beta_nom[2], 0.3, 0.001, b[0], b[1]);
     EXPECT_GE(margin(g, b[0], b[1], policy.target()) + 1e-12, margin(g, b[0], b[1], g.beta_nom[2]))
         << "opening " << opening;
   }

@@ -235,7 +235,9 @@ TEST(RobotDynamics, ConstantPushAcceleratesThePlatformAlongThePush) {
   ASSERT_EQ(dyn.reset(home.state.theta), DynamicsStatus::kOk);
   const Vector3d p0 = dyn.pose().p;
   HandWrench push;
-  push.force_N = Vector3d(5.0, 0.0, 0.0);
+  // Nothing holds the redundant angles here (gravity compensation only), so the push is kept
+  // small enough that they stay far from a type II singularity for the 0.1 s.
+  push.force_N = Vector3d(2.0, 0.0, 0.0);
   double vx_previous = 0.0;
   for (int i = 0; i < 100; ++i) {
     const Theta tau = kin::gravity_compensation_torques(dyn.kinematics(), params.rigid_payload());
@@ -244,7 +246,7 @@ TEST(RobotDynamics, ConstantPushAcceleratesThePlatformAlongThePush) {
     vx_previous = dyn.twist()[0];
   }
   const Vector3d d = dyn.pose().p - p0;
-  std::printf("push 5 N for 0.1 s: dx = %.2f mm, dy = %.3f mm, dz = %.3f mm\n", 1e3 * d.x(),
+  std::printf("push 2 N for 0.1 s: dx = %.2f mm, dy = %.3f mm, dz = %.3f mm\n", 1e3 * d.x(),
               1e3 * d.y(), 1e3 * d.z());
   EXPECT_GT(d.x(), 1e-3);
   EXPECT_LT(std::abs(d.y()), 0.2 * d.x());

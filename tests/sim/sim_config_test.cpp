@@ -25,7 +25,7 @@ TEST(SimConfig, DocumentWithoutSimSectionGivesTheDefaults) {
   const sim::RobotDynamicsParams p =
       sim_params_from_document(json{{"geometry", json::object()}}, "robot.json");
   const sim::RobotDynamicsParams d;
-  EXPECT_EQ(p.platform_mass_kg, 0.6);
+  EXPECT_EQ(p.platform_mass_kg, 0.3);
   EXPECT_EQ(p.platform_com_m, kin::Vector3d(0.01, 0.0, -0.01));
   EXPECT_EQ(p.platform_inertia_kgm2, kin::Vector3d(8e-4, 8e-4, 1.2e-3));
   EXPECT_EQ(p.jaw_mass_kg, 0.05);

@@ -24,7 +24,8 @@ inline controller::CommandResult apply(rt::Station& station, controller::Command
   controller::CommandResult r;
   controller::CommandResult last;
   last.id = 0;
-  while (station.channels().results.pop(r)) last = r;
+  while (station.channels().results.pop(r))
+    last = r;
   return last;
 }
 
