@@ -147,10 +147,14 @@ void SessionWriter::collect() {
     ++received;
     if (std::isfinite(sample.t_s)) last_t_ = sample.t_s;
     if (filter_.keep(sample.t_s)) batch_.samples.push_back(sample);
+    black_box_window_.add(sample);
   }
   rt::Event event;
   for (std::size_t i = 0; i < event_ring_.capacity() && event_ring_.pop(event); ++i) {
     batch_.events.push_back({event, role_of(event.kind)});
+    // Samples are drained before events, so the window already reaches past the fault.
+    if (event.kind == rt::EventKind::kFault)
+      batch_.black_boxes.push_back(black_box_window_.cut(event));
   }
   note_drops();
   {

@@ -14,6 +14,7 @@
 #include "control/rt/sample.hpp"
 #include "control/rt/spsc_ring.hpp"
 #include "server/store/batch_writer.hpp"
+#include "server/store/black_box_window.hpp"
 #include "server/store/log_rate_filter.hpp"
 #include "server/store/writer_items.hpp"
 
@@ -96,6 +97,7 @@ class SessionWriter {
   WriterOptions options_;
   BatchWriter out_;
   LogRateFilter filter_;
+  BlackBoxWindow black_box_window_;  // last seconds at full rate, for fault black boxes
 
   Batch batch_;        // writer thread only
   double last_t_ = 0;  // time of the newest sample seen

@@ -230,3 +230,39 @@ TEST_F(SessionWriterTest, ANegativeLogRateIsRefused) {
 
 }  // namespace
 }  // namespace krhr::store
+
+namespace krhr::store {
+namespace {
+
+TEST(SessionWriterBlackBox, AFaultEventStoresTheTwoSecondsBeforeItAtFullRate) {
+  test::TempFolder folder;
+  SessionStore store(folder.file("bb.db"));
+  const std::int64_t id = store.begin_session("test", "{}", 250);
+  rt::SpscRing<rt::Sample> samples(8192);
+  rt::SpscRing<rt::Event> events(64);
+  SessionWriter writer(store.path(), id, samples, events, {.log_hz = 250});
+  // 3 s at 1 kHz, a fault at t = 2.5 s, then 50 ms more (as the ring delivers them).
+  for (std::uint64_t k = 0; k < 2550; ++k) {
+    ASSERT_TRUE(samples.push(test::synthetic_sample(k, static_cast<double>(k) / 1000.0)));
+  }
+  rt::Event fault;
+  fault.kind = rt::EventKind::kFault;
+  fault.t_s = 2.5;
+  fault.code = 31;
+  fault.set_text("a drive stopped answering");
+  ASSERT_TRUE(events.push(fault));
+  writer.write_batch();
+
+  const auto boxes = store.black_boxes(id);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_DOUBLE_EQ(boxes[0].t_fault_s, 2.5);
+  const auto box = store.black_box_samples(boxes[0].id);
+  ASSERT_EQ(box.size(), 2001u);  // every cycle of [0.5, 2.5] s, not the 250 Hz log rate
+  EXPECT_DOUBLE_EQ(box.front().t_s, 0.5);
+  EXPECT_DOUBLE_EQ(box.back().t_s, 2.5);
+  for (std::size_t i = 1; i < box.size(); ++i)
+    EXPECT_EQ(box[i].seq, box[i - 1].seq + 1);
+}
+
+}  // namespace
+}  // namespace krhr::store
