@@ -1,2 +1,26 @@
 add_subdirectory(store)
+
+# krhr_server: the operator station server (HTTP + WebSocket on one port, REST, telemetry).
+find_package(Boost 1.74 REQUIRED)
+add_library(krhr_server STATIC
+  api/command_parser.cpp
+  api/json_depth.cpp
+  api/messages.cpp
+  api/metrics.cpp
+  api/operator_lease.cpp
+  api/rest_api.cpp
+  api/router.cpp
+  api/token.cpp
+  net/http_session.cpp
+  net/listener.cpp
+  net/origin_policy.cpp
+  net/static_files.cpp
+  net/station_server.cpp
+  net/websocket_session.cpp
+)
+target_include_directories(krhr_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(krhr_server PUBLIC krhr_station krhr_config Boost::headers
+                                         nlohmann_json::nlohmann_json Threads::Threads
+                                  PRIVATE krhr_build_flags)
+
 add_subdirectory(app)

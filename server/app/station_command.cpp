@@ -15,7 +15,11 @@
 #include "control/rt/station.hpp"
 #include "server/app/commands.hpp"
 #include "server/app/config_location.hpp"
+#include "server/app/session_logger.hpp"
 #include "server/app/station_options.hpp"
+#include "server/net/origin_policy.hpp"
+#include "server/net/station_server.hpp"
+#include "server/store/database_path.hpp"
 
 namespace krhr::app {
 namespace {
@@ -23,6 +27,16 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) {
   g_stop.store(true);
+}
+
+server::ServerConfig server_config_from(const StationOptions& o) {
+  server::ServerConfig c;
+  c.bind_address = o.bind;
+  c.port = static_cast<unsigned short>(o.port);
+  c.token = o.token;
+  c.web_root = o.web_dir.empty() ? locate_data_path("web") : std::filesystem::path(o.web_dir);
+  c.telemetry_hz = o.telemetry_hz;
+  return c;
 }
 
 rt::StationSettings settings_from(const StationOptions& o, const std::string& config_path) {
@@ -66,6 +80,11 @@ int run_station(std::span<const std::string_view> args) {
     std::cout << station_usage();
     return 0;
   }
+  if (options.token.empty() && !server::is_loopback_address(options.bind)) {
+    std::cerr << "krhr: --bind " << options.bind
+              << " is not a loopback address: give an operator token (--token or KRHR_TOKEN)\n";
+    return 2;
+  }
   const std::string config_path = options.config_path.empty()
                                       ? locate_data_path("config/robot.json").string()
                                       : options.config_path;
@@ -78,6 +97,17 @@ int run_station(std::span<const std::string_view> args) {
   for (const auto& line : station.bring_up_report().lines)
     std::cout << "  " << line << "\n";
 
+  // Built before the loop starts (it reads the initial parameters), started after.
+  server::StationServer web(station, server_config_from(options));
+
+  const std::filesystem::path db_path = options.db_path.empty()
+                                            ? store::default_database_path()
+                                            : std::filesystem::path(options.db_path);
+  SessionLogger logger(db_path, station.channels(),
+                       config::load_robot_config(config_path).raw.dump(), options.log_hz);
+  logger.start();
+  std::cout << "krhr: session " << logger.session_id() << " recorded in " << db_path.string()
+            << "\n";
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -91,6 +121,14 @@ int run_station(std::span<const std::string_view> args) {
                  "(give --allow-non-rt to override)\n";
     return 1;
   }
+  try {
+    web.start();
+  } catch (const std::exception& e) {
+    std::cerr << "krhr: " << e.what() << "\n";
+    station.shutdown();
+    return 1;
+  }
+  std::cout << "krhr: operator station at " << web.url() << "\n" << std::flush;
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const double print_period = options.print_hz > 0 ? 1.0 / options.print_hz : 0.0;
@@ -104,7 +142,10 @@ int run_station(std::span<const std::string_view> args) {
     }
     if (options.duration_s && elapsed >= *options.duration_s) break;
   }
+  web.stop();
+  const bool ended_in_fault = station.channels().state.load().mode == controller::Mode::kFault;
   station.shutdown();
+  logger.finish(ended_in_fault ? store::EndReason::kFaultExit : store::EndReason::kStopped);
   const rt::StateSnapshot last = station.channels().state.load();
   print_state(last);
   std::cout << "krhr: stopped after " << last.timing.cycles << " cycles, " << last.timing.overruns

@@ -1,0 +1,54 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string_view>
+
+#include "control/controller/command.hpp"
+#include "control/controller/params.hpp"
+#include "control/rt/state_snapshot.hpp"
+
+namespace krhr::server {
+
+// How a command sent to the control thread ended.
+struct CommandOutcome {
+  enum class Kind : std::uint8_t {
+    kDone,       // `result` is the controller's answer
+    kTimeout,    // no answer within the command timeout
+    kQueueFull,  // the command ring was full: not sent
+  };
+  Kind kind = Kind::kDone;
+  controller::CommandResult result;
+};
+using CommandDone = std::function<void(const CommandOutcome&)>;
+
+// Figures of the server itself (/metrics, /api/status).
+struct ServerCounters {
+  std::uint64_t clients = 0;         // WebSocket clients connected
+  std::uint64_t operators = 0;       // 0 or 1: the lease is held
+  std::uint64_t states_sent = 0;     // state messages written, all clients
+  std::uint64_t states_dropped = 0;  // state messages replaced before they could be written
+  std::uint64_t commands = 0;        // commands received (WebSocket and REST)
+  std::uint64_t command_errors = 0;  // commands answered with an error
+  std::uint64_t command_timeouts = 0;
+  std::uint64_t http_requests = 0;
+  double io_cpu_s = 0;  // CPU time of the io threads since start
+};
+
+// What the REST handlers need from the server (the seam that keeps them testable).
+class ApiBackend {
+ public:
+  virtual ~ApiBackend() = default;
+  [[nodiscard]] virtual rt::StateSnapshot latest_state() const = 0;
+  [[nodiscard]] virtual controller::ParamSet params() const = 0;
+  [[nodiscard]] virtual ServerCounters counters() const = 0;
+  [[nodiscard]] virtual nlohmann::json clients_json() const = 0;
+  [[nodiscard]] virtual bool simulated() const = 0;
+  // Whether `bearer` is the operator token (constant-time).
+  [[nodiscard]] virtual bool operator_token(std::string_view bearer) const = 0;
+  // Sends a command to the control thread; `done` runs once, on an io thread.
+  virtual void submit(controller::Command command, CommandDone done) = 0;
+};
+
+}  // namespace krhr::server

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "control/controller/params.hpp"
+#include "control/rt/event.hpp"
+#include "control/rt/state_snapshot.hpp"
+
+namespace krhr::server {
+
+// The WebSocket protocol's messages (schema/ws/*.schema.json). Version of the protocol, sent
+// in `hello`; bump it on any incompatible change.
+inline constexpr int kProtocolVersion = 1;
+
+// [{name, value, min, max, unit, description, safety}...] in ParamId order (hello, /api/params).
+[[nodiscard]] nlohmann::json params_json(const controller::ParamSet& values);
+[[nodiscard]] nlohmann::json param_json(const controller::ParamInfo& info, double value);
+
+[[nodiscard]] std::string encode_hello(std::string_view role, const nlohmann::json& robot,
+                                       const controller::ParamSet& params, bool simulated);
+
+// Parts of the state shared with /api/status.
+[[nodiscard]] nlohmann::json pose_json(const rt::StateSnapshot& s);
+[[nodiscard]] nlohmann::json timing_json(const rt::TimingSnapshot& t);
+[[nodiscard]] nlohmann::json drives_json(const rt::StateSnapshot& s);
+[[nodiscard]] nlohmann::json fault_json(const rt::StateSnapshot& s);  // {code, text}
+[[nodiscard]] nlohmann::json bus_load_json(const rt::StateSnapshot& s);
+
+// The state message without its closing brace: every client completes it with its own
+// state_suffix(dropped), sent as a second buffer of the same WebSocket message, so the shared
+// part is encoded once per tick and never copied per client.
+[[nodiscard]] std::string encode_state_open(const rt::StateSnapshot& s);
+[[nodiscard]] std::string state_suffix(std::uint64_t dropped);
+
+[[nodiscard]] std::string encode_event(const rt::Event& e);
+// The operator lease moved: `role` is what the receiving client is now.
+[[nodiscard]] std::string encode_lease_event(double t_s, std::string_view role,
+                                             std::uint64_t holder, std::string_view text);
+
+struct ErrorReply {
+  std::optional<std::uint64_t> id;  // the command's id when it could be read
+  std::string code;                 // machine-readable: malformed, too_large, binary, invalid,
+                                    // unknown_command, not_operator, not_available, refused,
+                                    // busy, timeout
+  std::string field;                // the offending field ("" when none applies)
+  std::string message;              // for people: what is wrong and what is allowed
+};
+[[nodiscard]] std::string encode_error(const ErrorReply& e);
+[[nodiscard]] std::string encode_ack(std::uint64_t id,
+                                     const nlohmann::json& extra = nlohmann::json::object());
+
+}  // namespace krhr::server

@@ -1,0 +1,100 @@
+#include "server/api/metrics.hpp"
+
+#include <cstdio>
+#include <string_view>
+
+#include "control/controller/mode.hpp"
+
+namespace krhr::server {
+namespace {
+
+class Writer {
+ public:
+  void metric(std::string_view name, std::string_view type, std::string_view help, double value,
+              std::string_view labels = "") {
+    header(name, type, help);
+    sample(name, labels, value);
+  }
+  void header(std::string_view name, std::string_view type, std::string_view help) {
+    out_ += "# HELP ";
+    out_ += name;
+    out_ += ' ';
+    out_ += help;
+    out_ += "\n# TYPE ";
+    out_ += name;
+    out_ += ' ';
+    out_ += type;
+    out_ += '\n';
+  }
+  void sample(std::string_view name, std::string_view labels, double value) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " %.9g\n", value);
+    out_ += name;
+    if (!labels.empty()) {
+      out_ += '{';
+      out_ += labels;
+      out_ += '}';
+    }
+    out_ += buf;
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+}  // namespace
+
+std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c) {
+  Writer w;
+  const rt::TimingSnapshot& t = s.timing;
+  w.metric("krhr_loop_rate_hz", "gauge", "Measured control loop rate.", t.rate_hz);
+  w.metric("krhr_loop_latency_p99_us", "gauge", "Wake-up latency of the control thread, p99.",
+           t.latency_p99_us);
+  w.metric("krhr_loop_latency_max_us", "gauge", "Wake-up latency of the control thread, max.",
+           t.latency_max_us);
+  w.metric("krhr_loop_compute_mean_us", "gauge", "Compute time per control cycle, mean.",
+           t.compute_mean_us);
+  w.metric("krhr_loop_compute_max_us", "gauge", "Compute time per control cycle, max.",
+           t.compute_max_us);
+  w.metric("krhr_loop_overruns_total", "counter", "Control periods missed.",
+           static_cast<double>(t.overruns));
+  w.metric("krhr_loop_cycles_total", "counter", "Control cycles executed.",
+           static_cast<double>(t.cycles));
+  w.header("krhr_bus_load_ratio", "gauge", "CAN bus load as a fraction of capacity.");
+  for (std::size_t b = 0; b < s.bus_count && b < s.bus_load.size(); ++b) {
+    w.sample("krhr_bus_load_ratio", "bus=\"" + std::to_string(b) + "\"", s.bus_load[b]);
+  }
+  w.header("krhr_mode", "gauge", "1 for the current controller mode.");
+  for (const controller::Mode m : controller::kAllModes) {
+    w.sample("krhr_mode", "mode=\"" + std::string(controller::to_string(m)) + "\"",
+             m == s.mode ? 1.0 : 0.0);
+  }
+  w.metric("krhr_fault_code", "gauge", "Latched fault code (0: none).", s.fault_code);
+  w.metric("krhr_samples_dropped_total", "counter", "Samples lost on the way to the logger.",
+           static_cast<double>(s.samples_dropped));
+  w.metric("krhr_events_dropped_total", "counter", "Events lost between threads.",
+           static_cast<double>(s.events_dropped));
+  w.metric("krhr_telemetry_clients", "gauge", "WebSocket clients connected.",
+           static_cast<double>(c.clients));
+  w.metric("krhr_telemetry_operators", "gauge", "1 while a client holds the operator lease.",
+           static_cast<double>(c.operators));
+  w.metric("krhr_telemetry_states_sent_total", "counter", "State messages written to clients.",
+           static_cast<double>(c.states_sent));
+  w.metric("krhr_telemetry_dropped_total", "counter",
+           "State messages skipped because a client was not reading fast enough.",
+           static_cast<double>(c.states_dropped));
+  w.metric("krhr_commands_total", "counter", "Commands received (WebSocket and REST).",
+           static_cast<double>(c.commands));
+  w.metric("krhr_command_errors_total", "counter", "Commands answered with an error.",
+           static_cast<double>(c.command_errors));
+  w.metric("krhr_command_timeouts_total", "counter", "Commands the control thread did not answer.",
+           static_cast<double>(c.command_timeouts));
+  w.metric("krhr_http_requests_total", "counter", "HTTP requests served.",
+           static_cast<double>(c.http_requests));
+  w.metric("krhr_server_cpu_seconds_total", "counter", "CPU time of the server's io threads.",
+           c.io_cpu_s);
+  return w.take();
+}
+
+}  // namespace krhr::server

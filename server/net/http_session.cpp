@@ -1,0 +1,182 @@
+#include "server/net/http_session.hpp"
+
+#include <atomic>
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "server/api/rest_api.hpp"
+#include "server/net/static_files.hpp"
+#include "server/net/websocket_session.hpp"
+
+namespace krhr::server {
+namespace {
+
+namespace net = boost::asio;
+
+std::atomic<ClientId> g_next_client{1};
+
+HttpResponse plain(const HttpRequest& req, http::status status, std::string text) {
+  return text_response(req, status, "text/plain; charset=utf-8", std::move(text) + "\n");
+}
+
+std::string_view header(const HttpRequest& req, http::field f) {
+  const auto it = req.find(f);
+  return it == req.end() ? std::string_view()
+                         : std::string_view(it->value().data(), it->value().size());
+}
+
+}  // namespace
+
+HttpSession::HttpSession(net::ip::tcp::socket&& socket, SessionHost& host)
+    : stream_(std::move(socket)), host_(host) {}
+
+void HttpSession::run() {
+  net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->do_read(); });
+}
+
+void HttpSession::do_read() {
+  parser_.emplace();
+  parser_->body_limit(kBodyLimit);
+  parser_->header_limit(kHeaderLimit);
+  stream_.expires_after(kRequestTimeout);
+  http::async_read(
+      stream_, buffer_, *parser_,
+      [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->on_read(ec, n); });
+}
+
+void HttpSession::on_read(beast::error_code ec, std::size_t) {
+  if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+      ec == net::error::operation_aborted) {
+    return do_close();
+  }
+  if (ec) {
+    // The request cannot be trusted past the error: answer and close.
+    HttpRequest bad{http::verb::get, "/", 11};
+    bad.keep_alive(false);
+    const bool too_big = ec == http::error::body_limit || ec == http::error::header_limit ||
+                         ec == http::error::buffer_overflow;
+    HttpResponse res =
+        plain(bad, too_big ? http::status::payload_too_large : http::status::bad_request,
+              too_big ? "Payload Too Large" : "Bad Request: " + ec.message());
+    return write(std::move(res));
+  }
+  handle(parser_->release());
+}
+
+void HttpSession::handle(HttpRequest&& req) {
+  host_.count_http_request();
+  const std::string_view host_header = header(req, http::field::host);
+  if (!host_allowed(host_.origin_policy(), host_header)) {
+    HttpResponse res =
+        plain(req, http::status::misdirected_request,
+              "Misdirected Request: host '" + std::string(host_header) + "' is not served here");
+    return write(std::move(res));
+  }
+  const std::string_view path =
+      target_path(std::string_view(req.target().data(), req.target().size()));
+  if (boost::beast::websocket::is_upgrade(req)) {
+    if (path != "/ws") return write(plain(req, http::status::not_found, "Not Found"));
+    return upgrade(std::move(req));
+  }
+  const Router::Result route = host_.router().find(req.method(), path);
+  if (route.match == Router::Match::kFound) {
+    Reply reply = [self = shared_from_this()](HttpResponse res) {
+      net::post(self->stream_.get_executor(),
+                [self, r = std::move(res)]() mutable { self->write(std::move(r)); });
+    };
+    return (*route.handler)(req, route.params, std::move(reply));
+  }
+  if (route.match == Router::Match::kWrongMethod) {
+    HttpResponse res = plain(req, http::status::method_not_allowed, "Method Not Allowed");
+    res.set(http::field::allow, route.allow);
+    return write(std::move(res));
+  }
+  if (path == "/ws") {
+    return write(
+        plain(req, http::status::upgrade_required, "Upgrade Required: /ws is a WebSocket"));
+  }
+  if (path.starts_with("/api/")) {
+    return write(json_error(req, http::status::not_found, "not_found", "",
+                            "no API route " + std::string(path)));
+  }
+  serve_static(req);
+}
+
+void HttpSession::upgrade(HttpRequest&& req) {
+  const OriginPolicy& policy = host_.origin_policy();
+  const auto origin = req.find(http::field::origin);
+  const std::string_view origin_value = header(req, http::field::origin);
+  if (!origin_allowed(policy, origin_value, origin != req.end(), header(req, http::field::host))) {
+    return write(plain(req, http::status::forbidden,
+                       "Forbidden: origin '" + std::string(origin_value) + "' is not allowed"));
+  }
+  const std::string target(req.target().data(), req.target().size());
+  const bool has_token = host_.operator_token(query_value(target, "token"));
+  beast::error_code ec;
+  const auto endpoint = stream_.socket().remote_endpoint(ec);
+  std::string remote = ec ? std::string("?")
+                          : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+  std::make_shared<WebSocketSession>(std::move(stream_), host_, g_next_client.fetch_add(1),
+                                     has_token, std::move(remote))
+      ->run(std::move(req));
+}
+
+void HttpSession::serve_static(const HttpRequest& req) {
+  if (req.method() != http::verb::get && req.method() != http::verb::head) {
+    HttpResponse res = plain(req, http::status::method_not_allowed, "Method Not Allowed");
+    res.set(http::field::allow, "GET, HEAD");
+    return write(std::move(res));
+  }
+  const std::string_view path =
+      target_path(std::string_view(req.target().data(), req.target().size()));
+  const std::filesystem::path& root = host_.web_root();
+  const auto file = root.empty() ? std::nullopt : resolve_static_file(root, path);
+  if (!file) return write(plain(req, http::status::not_found, "Not Found"));
+  beast::error_code ec;
+  http::file_body::value_type body;
+  body.open(file->c_str(), beast::file_mode::scan, ec);
+  if (ec) return write(plain(req, http::status::not_found, "Not Found"));
+  const std::uint64_t size = body.size();
+  const std::string name = file->filename().string();
+  auto headers = [&](auto& res) {
+    res.set(http::field::server, "krhr/" KRHR_VERSION);
+    res.set(http::field::content_type, std::string(mime_type(name)));
+    res.set(http::field::cache_control, std::string(cache_control(name)));
+    res.set("X-Content-Type-Options", "nosniff");
+    res.content_length(size);
+    res.keep_alive(req.keep_alive());
+  };
+  if (req.method() == http::verb::head) {
+    http::response<http::empty_body> res{http::status::ok, req.version()};
+    headers(res);
+    return write(std::move(res));
+  }
+  http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
+                                      std::make_tuple(http::status::ok, req.version())};
+  headers(res);
+  write(std::move(res));
+}
+
+template <class Body>
+void HttpSession::write(http::response<Body>&& res) {
+  auto sp = std::make_shared<http::response<Body>>(std::move(res));
+  response_ = sp;
+  stream_.expires_after(kRequestTimeout);
+  http::async_write(stream_, *sp,
+                    [self = shared_from_this(), close = sp->need_eof()](
+                        beast::error_code ec, std::size_t n) { self->on_write(close, ec, n); });
+}
+
+void HttpSession::on_write(bool close, beast::error_code ec, std::size_t) {
+  response_.reset();
+  if (ec || close) return do_close();
+  do_read();
+}
+
+void HttpSession::do_close() {
+  beast::error_code ec;
+  stream_.socket().shutdown(net::ip::tcp::socket::shutdown_send, ec);
+}
+
+}  // namespace krhr::server

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string_view>
+
+#include "server/api/router.hpp"
+#include "server/net/origin_policy.hpp"
+
+namespace krhr::server {
+
+class WebSocketSession;
+
+// What the HTTP and WebSocket sessions need from the server that owns them. Called from io
+// threads: implementations guard their own state.
+class SessionHost {
+ public:
+  virtual ~SessionHost() = default;
+
+  [[nodiscard]] virtual const Router& router() const = 0;
+  [[nodiscard]] virtual const std::filesystem::path& web_root() const = 0;  // canonical, or empty
+  [[nodiscard]] virtual const OriginPolicy& origin_policy() const = 0;
+  [[nodiscard]] virtual bool operator_token(std::string_view token) const = 0;
+  virtual void count_http_request() noexcept = 0;
+
+  // The WebSocket handshake completed. Registers the client and returns its hello message,
+  // which the session sends before anything else.
+  [[nodiscard]] virtual std::string on_ws_open(const std::shared_ptr<WebSocketSession>& s) = 0;
+  // One complete text message (at most kMaxMessageBytes), on the session's strand.
+  virtual void on_ws_message(const std::shared_ptr<WebSocketSession>& s, std::string_view text) = 0;
+  // The connection ended (called once, on the session's strand).
+  virtual void on_ws_close(WebSocketSession& s) = 0;
+};
+
+}  // namespace krhr::server

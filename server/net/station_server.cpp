@@ -1,0 +1,442 @@
+#include "server/net/station_server.hpp"
+
+#include <pthread.h>
+
+#include <algorithm>
+#include <boost/asio/ip/address.hpp>
+#include <boost/asio/ip/host_name.hpp>
+#include <boost/asio/post.hpp>
+#include <cmath>
+#include <iostream>
+#include <stdexcept>
+
+#include "control/config/robot_config.hpp"
+#include "control/controller/mode.hpp"
+#include "server/api/command_parser.hpp"
+#include "server/api/messages.hpp"
+#include "server/api/rest_api.hpp"
+#include "server/api/token.hpp"
+#include "server/net/listener.hpp"
+#include "server/net/websocket_session.hpp"
+
+namespace krhr::server {
+namespace {
+
+namespace net = boost::asio;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double thread_cpu_s(clockid_t clock) {
+  timespec ts{};
+  if (clock_gettime(clock, &ts) != 0) return 0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string_view result_code(controller::CommandStatus s) {
+  return s == controller::CommandStatus::kRefused ? "refused" : "invalid";
+}
+
+}  // namespace
+
+StationServer::StationServer(rt::Station& station, ServerConfig config)
+    : station_(station),
+      channels_(station.channels()),
+      config_(std::move(config)),
+      token_(config_.token.empty() ? random_token() : config_.token),
+      robot_json_(config::geometry_to_json(station.geometry())),
+      simulated_(station.simulated()),
+      grip_min_m_(station.geometry().grip_min),
+      grip_max_m_(station.geometry().grip_max),
+      hub_(net::make_strand(ioc_)),
+      telemetry_timer_(hub_),
+      poll_timer_(hub_),
+      params_(station.controller().params()) {
+  if (!(config_.telemetry_hz >= 1 && config_.telemetry_hz <= 500)) {
+    throw std::invalid_argument("server: telemetry rate " + std::to_string(config_.telemetry_hz) +
+                                " Hz outside 1..500");
+  }
+  config_.io_threads = std::clamp(config_.io_threads, 1, 2);
+  std::error_code ec;
+  if (!config_.web_root.empty()) {
+    web_root_ = std::filesystem::canonical(config_.web_root, ec);
+    if (ec || !std::filesystem::is_directory(web_root_)) web_root_.clear();
+  }
+  policy_.bind_address = config_.bind_address;
+  policy_.port = config_.port;
+  policy_.allowed_hosts = config_.allowed_hosts;
+  policy_.allowed_origins = config_.allowed_origins;
+  if (is_wildcard_address(config_.bind_address)) {
+    policy_.any_ip_literal = true;
+    policy_.allowed_hosts.push_back("localhost");
+    const std::string name = net::ip::host_name();
+    policy_.allowed_hosts.push_back(name);
+    policy_.allowed_hosts.push_back(name + ".local");
+  }
+  add_rest_routes(router_, *this);
+}
+
+StationServer::~StationServer() {
+  stop();
+}
+
+void StationServer::start() {
+  if (started_) return;
+  boost::system::error_code ec;
+  const auto address = net::ip::make_address(config_.bind_address, ec);
+  if (ec) {
+    throw std::runtime_error("server: --bind '" + config_.bind_address +
+                             "' is not an IP address (" + ec.message() + ")");
+  }
+  listener_ =
+      std::make_shared<Listener>(ioc_, net::ip::tcp::endpoint(address, config_.port),
+                                 static_cast<SessionHost&>(*this), config_.send_buffer_bytes);
+  policy_.port = listener_->port();
+  listener_->run();
+  net::post(hub_, [this] {
+    next_tick_ = Clock::now();
+    schedule_telemetry();
+    schedule_poll();
+  });
+  started_ = true;
+  for (int i = 0; i < config_.io_threads; ++i) {
+    threads_.emplace_back([this] {
+      clockid_t clock{};
+      const bool have_clock = pthread_getcpuclockid(pthread_self(), &clock) == 0;
+      if (have_clock) {
+        std::lock_guard lock(mutex_);
+        thread_clocks_.push_back(clock);
+      }
+      ioc_.run();
+      if (have_clock) {
+        std::lock_guard lock(mutex_);
+        finished_threads_cpu_s_ += thread_cpu_s(CLOCK_THREAD_CPUTIME_ID);
+        thread_clocks_.erase(std::remove(thread_clocks_.begin(), thread_clocks_.end(), clock),
+                             thread_clocks_.end());
+      }
+    });
+  }
+}
+
+void StationServer::stop() {
+  if (!started_ || stopped_) return;
+  stopped_ = true;
+  listener_->stop();
+  for (const auto& s : sessions())
+    s->close(websocket::close_code::going_away, "server stopping");
+  // Give the close frames a moment; a client that does not answer is cut off.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ioc_.stop();
+  for (auto& t : threads_)
+    t.join();
+  threads_.clear();
+  std::lock_guard lock(mutex_);
+  pending_.clear();
+  clients_.clear();
+}
+
+std::string StationServer::url() const {
+  std::string host = config_.bind_address;
+  if (is_wildcard_address(host)) host = net::ip::host_name();
+  if (host.find(':') != std::string::npos) host = "[" + host + "]";
+  return "http://" + host + ":" + std::to_string(policy_.port) + "/?token=" + token_;
+}
+
+bool StationServer::operator_token(std::string_view token) const {
+  return tokens_equal(token_, token);
+}
+
+std::vector<std::shared_ptr<WebSocketSession>> StationServer::sessions() const {
+  std::vector<std::shared_ptr<WebSocketSession>> out;
+  std::lock_guard lock(mutex_);
+  out.reserve(clients_.size());
+  for (const auto& [id, c] : clients_) {
+    if (auto s = c.session.lock()) out.push_back(std::move(s));
+  }
+  return out;
+}
+
+void StationServer::log(const std::string& line) const {
+  if (config_.log) {
+    config_.log(line);
+  } else {
+    std::cerr << "krhr: " << line << "\n";
+  }
+}
+
+std::string StationServer::on_ws_open(const std::shared_ptr<WebSocketSession>& s) {
+  std::string_view role = "viewer";
+  controller::ParamSet params;
+  {
+    std::lock_guard lock(mutex_);
+    clients_[s->id()] = Client{s, s->has_token(), s->remote()};
+    if (s->has_token() && lease_.acquire_if_free(s->id())) role = "operator";
+    params = params_;
+  }
+  if (role == "operator")
+    log("operator lease to client " + std::to_string(s->id()) + " (" + s->remote() + ")");
+  return encode_hello(role, robot_json_, params, simulated_);
+}
+
+void StationServer::on_ws_close(WebSocketSession& s) {
+  bool was_operator = false;
+  {
+    std::lock_guard lock(mutex_);
+    clients_.erase(s.id());
+    closed_states_sent_ += s.states_sent();
+    closed_states_dropped_ += s.dropped();
+    was_operator = lease_.release(s.id());
+  }
+  if (!was_operator) return;
+  const controller::Mode mode = channels_.state.load().mode;
+  std::string line = "operator client " + std::to_string(s.id()) + " disconnected";
+  if (mode == controller::Mode::kJog || mode == controller::Mode::kPlayback) {
+    controller::Command hold;
+    hold.kind = controller::CommandKind::kSetMode;
+    hold.mode = controller::Mode::kHold;
+    submit(hold, [](const CommandOutcome&) {});
+    line += " during " + std::string(controller::to_string(mode)) + ": motion stopped (hold)";
+  }
+  log(line);
+  broadcast_lease("the operator disconnected; the lease is free");
+}
+
+void StationServer::send_error(const std::shared_ptr<WebSocketSession>& s, const ErrorReply& e) {
+  command_errors_.fetch_add(1);
+  s->send(std::make_shared<const std::string>(encode_error(e)));
+}
+
+void StationServer::on_ws_message(const std::shared_ptr<WebSocketSession>& s,
+                                  std::string_view text) {
+  commands_.fetch_add(1);
+  const controller::ParamSet params = this->params();
+  const ParseContext context{params, grip_min_m_, grip_max_m_, simulated_};
+  ParseOutcome parsed = parse_command_text(text, context);
+  if (!parsed.command) {
+    if (parsed.malformed) s->note_abuse();
+    return send_error(s, parsed.error);
+  }
+  const ParsedCommand& pc = *parsed.command;
+  if (pc.target == ParsedCommand::Target::kTakeControl) return take_control(s, pc.id);
+  bool is_operator = false;
+  {
+    std::lock_guard lock(mutex_);
+    is_operator = lease_.held_by(s->id());
+  }
+  if (!is_operator) {
+    return send_error(
+        s, {pc.id, "not_operator", "",
+            s->has_token() ? "not_operator: another client holds the operator lease; send "
+                             "take_control to take it over"
+                           : "not_operator: viewers cannot command the robot; connect with "
+                             "the operator token (?token=...)"});
+  }
+  json extra = json::object();
+  if (pc.command.kind == controller::CommandKind::kSetParam) {
+    extra = {{"name", controller::param_info(pc.command.param).name}, {"value", pc.command.value}};
+  } else if (pc.command.kind == controller::CommandKind::kGripper) {
+    extra = {{"opening", pc.command.value}};
+  } else if (pc.command.kind == controller::CommandKind::kSetMode) {
+    extra = {{"mode", controller::to_string(pc.command.mode)}};
+  }
+  submit(pc.command, [this, s, id = pc.id, extra = std::move(extra)](const CommandOutcome& o) {
+    if (o.kind == CommandOutcome::Kind::kTimeout) {
+      return send_error(s, {id, "timeout", "",
+                            "timeout: the control loop did not answer within " +
+                                std::to_string(config_.command_timeout.count()) + " ms"});
+    }
+    if (o.kind == CommandOutcome::Kind::kQueueFull) {
+      return send_error(s, {id, "busy", "", "busy: the command queue is full; retry"});
+    }
+    if (o.result.status != controller::CommandStatus::kOk) {
+      std::string field(o.result.field_view());
+      if (!field.empty() && field != "name") field = "args." + field;
+      return send_error(s, {id, std::string(result_code(o.result.status)), field,
+                            std::string(o.result.message_view())});
+    }
+    s->send(std::make_shared<const std::string>(encode_ack(id, extra)));
+  });
+}
+
+void StationServer::take_control(const std::shared_ptr<WebSocketSession>& s,
+                                 std::uint64_t client_command_id) {
+  if (!s->has_token()) {
+    return send_error(s, {client_command_id, "not_operator", "",
+                          "not_operator: take_control needs the operator token (?token=...)"});
+  }
+  std::optional<ClientId> previous;
+  {
+    std::lock_guard lock(mutex_);
+    previous = lease_.take(s->id());
+  }
+  s->send(
+      std::make_shared<const std::string>(encode_ack(client_command_id, {{"role", "operator"}})));
+  std::string line =
+      "operator lease taken by client " + std::to_string(s->id()) + " (" + s->remote() + ")";
+  if (previous) line += " from client " + std::to_string(*previous);
+  log(line);
+  broadcast_lease(previous ? "control taken over by client " + std::to_string(s->id())
+                           : "control taken by client " + std::to_string(s->id()));
+}
+
+void StationServer::broadcast_lease(std::string_view text) {
+  const double t = channels_.state.load().t_s;
+  std::optional<ClientId> holder;
+  {
+    std::lock_guard lock(mutex_);
+    holder = lease_.holder();
+  }
+  for (const auto& s : sessions()) {
+    const bool mine = holder == s->id();
+    s->send(std::make_shared<const std::string>(
+        encode_lease_event(t, mine ? "operator" : "viewer", holder.value_or(0), text)));
+  }
+}
+
+void StationServer::submit(controller::Command command, CommandDone done) {
+  {
+    std::lock_guard lock(mutex_);
+    const std::uint64_t id = next_command_id_++;
+    command.id = id;
+    pending_.emplace(id, Pending{Clock::now() + config_.command_timeout, done});
+    if (channels_.commands.push(command)) return;
+    pending_.erase(id);
+  }
+  CommandOutcome o;
+  o.kind = CommandOutcome::Kind::kQueueFull;
+  done(o);
+}
+
+rt::StateSnapshot StationServer::latest_state() const {
+  return channels_.state.load();
+}
+
+controller::ParamSet StationServer::params() const {
+  std::lock_guard lock(mutex_);
+  return params_;
+}
+
+nlohmann::json StationServer::clients_json() const {
+  json list = json::array();
+  std::lock_guard lock(mutex_);
+  for (const auto& [id, c] : clients_) {
+    const auto s = c.session.lock();
+    list.push_back({{"id", id},
+                    {"role", lease_.held_by(id) ? "operator" : "viewer"},
+                    {"remote", c.remote},
+                    {"dropped", s ? s->dropped() : 0}});
+  }
+  return {{"count", clients_.size()},
+          {"operator", lease_.holder() ? json(*lease_.holder()) : json(nullptr)},
+          {"list", list}};
+}
+
+ServerCounters StationServer::counters() const {
+  ServerCounters c;
+  {
+    std::lock_guard lock(mutex_);
+    c.clients = clients_.size();
+    c.operators = lease_.holder() ? 1 : 0;
+    c.states_sent = closed_states_sent_;
+    c.states_dropped = closed_states_dropped_;
+    for (const auto& [id, client] : clients_) {
+      if (const auto s = client.session.lock()) {
+        c.states_sent += s->states_sent();
+        c.states_dropped += s->dropped();
+      }
+    }
+  }
+  c.commands = commands_.load();
+  c.command_errors = command_errors_.load();
+  c.command_timeouts = command_timeouts_.load();
+  c.http_requests = http_requests_.load();
+  c.io_cpu_s = io_cpu_seconds();
+  return c;
+}
+
+double StationServer::io_cpu_seconds() const {
+  std::lock_guard lock(mutex_);
+  double total = finished_threads_cpu_s_;
+  for (const clockid_t clock : thread_clocks_)
+    total += thread_cpu_s(clock);
+  return total;
+}
+
+void StationServer::schedule_telemetry() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / config_.telemetry_hz));
+  next_tick_ += period;
+  // After a stall, resume from now instead of bursting to catch up.
+  if (const auto now = Clock::now(); next_tick_ + period < now) next_tick_ = now + period;
+  telemetry_timer_.expires_at(next_tick_);
+  telemetry_timer_.async_wait([this](boost::system::error_code ec) {
+    if (ec) return;
+    on_telemetry();
+    schedule_telemetry();
+  });
+}
+
+void StationServer::on_telemetry() {
+  const auto clients = sessions();
+  if (clients.empty()) return;
+  // Encoded once per tick, shared by every client (each adds only its `dropped` suffix).
+  const auto body = std::make_shared<const std::string>(encode_state_open(channels_.state.load()));
+  for (const auto& s : clients)
+    s->send_state(body);
+}
+
+void StationServer::schedule_poll() {
+  poll_timer_.expires_after(config_.result_poll);
+  poll_timer_.async_wait([this](boost::system::error_code ec) {
+    if (ec) return;
+    on_poll();
+    schedule_poll();
+  });
+}
+
+void StationServer::on_poll() {
+  // Events first: a parameter's change event precedes its command result, so the mirror of
+  // the parameters is current when the ack goes out.
+  rt::Event e;
+  std::vector<std::shared_ptr<WebSocketSession>> clients;
+  for (int n = 0; n < 256 && channels_.events_for_server.pop(e); ++n) {
+    if (e.kind == rt::EventKind::kParamChange) {
+      if (const auto id = controller::param_from_name(e.name_view())) {
+        std::lock_guard lock(mutex_);
+        params_[*id] = e.new_value;
+      }
+    }
+    if (clients.empty()) clients = sessions();
+    const auto message = std::make_shared<const std::string>(encode_event(e));
+    for (const auto& s : clients)
+      s->send(message);
+  }
+  std::vector<std::pair<CommandDone, CommandOutcome>> finished;
+  controller::CommandResult r;
+  {
+    std::lock_guard lock(mutex_);
+    while (channels_.results.pop(r)) {
+      const auto it = pending_.find(r.id);
+      if (it == pending_.end()) continue;  // answered late, after its timeout
+      CommandOutcome o;
+      o.result = r;
+      finished.emplace_back(std::move(it->second.done), o);
+      pending_.erase(it);
+    }
+    const auto now = Clock::now();
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      if (it->second.deadline <= now) {
+        CommandOutcome o;
+        o.kind = CommandOutcome::Kind::kTimeout;
+        finished.emplace_back(std::move(it->second.done), o);
+        it = pending_.erase(it);
+        command_timeouts_.fetch_add(1);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (auto& [done, outcome] : finished)
+    done(outcome);
+}
+
+}  // namespace krhr::server

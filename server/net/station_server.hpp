@@ -1,0 +1,154 @@
+#pragma once
+
+#include <atomic>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "control/rt/station.hpp"
+#include "server/api/api_backend.hpp"
+#include "server/api/messages.hpp"
+#include "server/api/operator_lease.hpp"
+#include "server/api/router.hpp"
+#include "server/net/origin_policy.hpp"
+#include "server/net/session_host.hpp"
+
+namespace krhr::server {
+
+class Listener;
+class WebSocketSession;
+
+struct ServerConfig {
+  std::string bind_address = "127.0.0.1";
+  unsigned short port = 8080;      // 0: any free port (see StationServer::port())
+  std::string token;               // operator token; empty: a random one per launch
+  std::filesystem::path web_root;  // static files; missing folder: every file is 404
+  double telemetry_hz = 100;       // 1..500
+  int io_threads = 1;              // 1..2
+  std::vector<std::string> allowed_hosts;
+  std::vector<std::string> allowed_origins;
+  int send_buffer_bytes = 8 * 1024;  // SO_SNDBUF of every connection (the kernel doubles it)
+  std::chrono::milliseconds command_timeout{1000};
+  std::chrono::milliseconds result_poll{2};
+  // Lease changes and other operator actions, one line each. Default: standard error.
+  std::function<void(std::string_view)> log;
+};
+
+// The operator station server: one port for HTTP (REST, static files, /metrics) and the
+// WebSocket /ws, on its own io_context and threads. It reads the station's latest state and
+// posts validated commands through StationChannels; it never calls into the control thread.
+//
+// Construct it before station.start() (it reads the controller's initial parameters), start()
+// it after, stop() it before station.shutdown().
+class StationServer final : private SessionHost, private ApiBackend {
+ public:
+  StationServer(rt::Station& station, ServerConfig config);
+  ~StationServer() override;
+  StationServer(const StationServer&) = delete;
+  StationServer& operator=(const StationServer&) = delete;
+
+  // Routes may be added before start() (sessions, programs).
+  [[nodiscard]] Router& router_for_setup() noexcept { return router_; }
+  // Binds, listens, starts the timers and the io threads. Throws when binding fails.
+  void start();
+  // Closes the connections (going away), ends the io threads. Idempotent.
+  void stop();
+
+  [[nodiscard]] unsigned short port() const noexcept { return policy_.port; }
+  [[nodiscard]] const std::string& token() const noexcept { return token_; }
+  // The page to open, with the operator token: http://host:port/?token=...
+  [[nodiscard]] std::string url() const;
+  [[nodiscard]] ServerCounters counters() const override;
+  // CPU time consumed by the io threads so far (CLOCK_THREAD_CPUTIME_ID).
+  [[nodiscard]] double io_cpu_seconds() const;
+
+ private:
+  struct Client {
+    std::weak_ptr<WebSocketSession> session;
+    bool has_token = false;
+    std::string remote;
+  };
+  struct Pending {
+    std::chrono::steady_clock::time_point deadline;
+    CommandDone done;
+  };
+
+  // SessionHost
+  const Router& router() const override { return router_; }
+  const std::filesystem::path& web_root() const override { return web_root_; }
+  const OriginPolicy& origin_policy() const override { return policy_; }
+  bool operator_token(std::string_view token) const override;
+  void count_http_request() noexcept override { http_requests_.fetch_add(1); }
+  std::string on_ws_open(const std::shared_ptr<WebSocketSession>& s) override;
+  void on_ws_message(const std::shared_ptr<WebSocketSession>& s, std::string_view text) override;
+  void on_ws_close(WebSocketSession& s) override;
+
+  // ApiBackend
+  rt::StateSnapshot latest_state() const override;
+  controller::ParamSet params() const override;
+  nlohmann::json clients_json() const override;
+  bool simulated() const override { return simulated_; }
+  void submit(controller::Command command, CommandDone done) override;
+
+  void take_control(const std::shared_ptr<WebSocketSession>& s, std::uint64_t client_command_id);
+  void broadcast_lease(std::string_view text);
+  void send_error(const std::shared_ptr<WebSocketSession>& s, const ErrorReply& e);
+  std::vector<std::shared_ptr<WebSocketSession>> sessions() const;
+  void schedule_telemetry();
+  void on_telemetry();
+  void schedule_poll();
+  void on_poll();
+  void log(const std::string& line) const;
+
+  rt::Station& station_;
+  rt::StationChannels& channels_;
+  ServerConfig config_;
+  std::string token_;
+  std::filesystem::path web_root_;
+  OriginPolicy policy_;
+  nlohmann::json robot_json_;
+  const bool simulated_;
+  const double grip_min_m_;
+  const double grip_max_m_;
+  Router router_;
+
+  boost::asio::io_context ioc_;
+  boost::asio::strand<boost::asio::io_context::executor_type> hub_;
+  boost::asio::steady_timer telemetry_timer_;
+  boost::asio::steady_timer poll_timer_;
+  std::chrono::steady_clock::time_point next_tick_;
+  std::shared_ptr<Listener> listener_;
+  std::vector<std::thread> threads_;
+  bool started_ = false;
+  bool stopped_ = false;
+
+  mutable std::mutex mutex_;  // everything below; also serialises pushes into the command ring
+  std::map<ClientId, Client> clients_;
+  OperatorLease lease_;
+  controller::ParamSet params_;
+  std::unordered_map<std::uint64_t, Pending> pending_;
+  std::uint64_t next_command_id_ = 1;
+  std::vector<clockid_t> thread_clocks_;
+  double finished_threads_cpu_s_ = 0;
+  std::uint64_t closed_states_sent_ = 0;
+  std::uint64_t closed_states_dropped_ = 0;
+
+  std::atomic<std::uint64_t> commands_{0};
+  std::atomic<std::uint64_t> command_errors_{0};
+  std::atomic<std::uint64_t> command_timeouts_{0};
+  std::atomic<std::uint64_t> http_requests_{0};
+};
+
+}  // namespace krhr::server

@@ -1,0 +1,184 @@
+#include "server/net/websocket_session.hpp"
+
+#include <array>
+
+#include "server/api/command_parser.hpp"
+#include "server/api/messages.hpp"
+
+namespace krhr::server {
+namespace {
+
+namespace net = boost::asio;
+
+// Messages beyond kMaxMessageBytes are answered with an error and skipped; beyond this hard
+// limit the connection is closed by the WebSocket layer (1009).
+constexpr std::size_t kHardMessageLimit = 8 * 1024 * 1024;
+constexpr std::size_t kReadChunk = 16 * 1024;
+
+}  // namespace
+
+WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, SessionHost& host, ClientId id,
+                                   bool has_token, std::string remote)
+    : ws_(std::move(stream)),
+      host_(host),
+      id_(id),
+      has_token_(has_token),
+      remote_(std::move(remote)) {}
+
+void WebSocketSession::run(HttpRequest req) {
+  // The WebSocket layer has its own timeouts (handshake, idle with keep-alive pings).
+  beast::get_lowest_layer(ws_).expires_never();
+  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+    res.set(beast::http::field::server, "krhr/" KRHR_VERSION);
+  }));
+  ws_.read_message_max(kHardMessageLimit);
+  ws_.auto_fragment(false);
+  auto self = shared_from_this();
+  auto request = std::make_shared<HttpRequest>(std::move(req));
+  ws_.async_accept(*request, [self, request](beast::error_code ec) { self->on_accept(ec); });
+}
+
+void WebSocketSession::on_accept(beast::error_code ec) {
+  if (ec) return fail(ec);
+  open_ = true;
+  queue_.push_back(std::make_shared<const std::string>(host_.on_ws_open(shared_from_this())));
+  do_write();
+  do_read();
+}
+
+void WebSocketSession::do_read() {
+  ws_.async_read_some(
+      read_buffer_, kReadChunk,
+      [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->on_read(ec, n); });
+}
+
+void WebSocketSession::on_read(beast::error_code ec, std::size_t bytes) {
+  if (ec) return fail(ec);
+  if (discarding_ || read_buffer_.size() > kMaxMessageBytes) {
+    if (!discarding_) discarded_bytes_ = read_buffer_.size() - bytes;
+    discarding_ = true;
+    discarded_bytes_ += bytes;
+    read_buffer_.clear();
+  }
+  if (ws_.is_message_done()) finish_message();
+  if (!closing_) do_read();
+}
+
+void WebSocketSession::finish_message() {
+  if (discarding_) {
+    const std::size_t size = discarded_bytes_;
+    discarding_ = false;
+    discarded_bytes_ = 0;
+    note_abuse();
+    reply_error("too_large", "message of " + std::to_string(size) + " bytes; at most " +
+                                 std::to_string(kMaxMessageBytes) + " bytes are accepted");
+    return;
+  }
+  if (ws_.got_binary()) {
+    read_buffer_.clear();
+    note_abuse();
+    reply_error("binary", "binary messages are not accepted; send JSON text");
+    return;
+  }
+  const auto data = read_buffer_.cdata();
+  const std::string_view text(static_cast<const char*>(data.data()), data.size());
+  host_.on_ws_message(shared_from_this(), text);
+  read_buffer_.clear();
+}
+
+void WebSocketSession::reply_error(std::string code, std::string message) {
+  ErrorReply e;
+  e.code = std::move(code);
+  e.message = std::move(message);
+  enqueue(std::make_shared<const std::string>(encode_error(e)));
+}
+
+void WebSocketSession::note_abuse() {
+  const auto now = std::chrono::steady_clock::now();
+  abuse_.push_back(now);
+  while (!abuse_.empty() && now - abuse_.front() > kAbuseWindow)
+    abuse_.pop_front();
+  if (abuse_.size() > kAbuseLimit && !closing_) {
+    closing_ = true;
+    ws_.async_close(
+        websocket::close_reason(websocket::close_code::policy_error, "too many malformed messages"),
+        [self = shared_from_this()](beast::error_code ec) { self->fail(ec); });
+  }
+}
+
+void WebSocketSession::send(std::shared_ptr<const std::string> message) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), m = std::move(message)]() mutable {
+    self->enqueue(std::move(m));
+  });
+}
+
+void WebSocketSession::send_state(std::shared_ptr<const std::string> state) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), s = std::move(state)]() mutable {
+    if (!self->open_ || self->closed_) return;
+    if (self->state_slot_) self->dropped_.fetch_add(1);
+    self->state_slot_ = std::move(s);
+    self->do_write();
+  });
+}
+
+void WebSocketSession::close(websocket::close_code code, std::string reason) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), code, r = std::move(reason)] {
+    if (!self->open_ || self->closing_ || self->closed_) return;
+    self->closing_ = true;
+    self->ws_.async_close(websocket::close_reason(code, r),
+                          [self](beast::error_code ec) { self->fail(ec); });
+  });
+}
+
+void WebSocketSession::enqueue(std::shared_ptr<const std::string> message) {
+  if (closed_) return;
+  if (queue_.size() >= kMaxQueuedMessages) {
+    queue_dropped_.fetch_add(1);
+    return;
+  }
+  queue_.push_back(std::move(message));
+  do_write();
+}
+
+void WebSocketSession::do_write() {
+  if (!open_ || writing_ || closing_ || closed_) return;
+  auto self = shared_from_this();
+  auto done = [self](beast::error_code ec, std::size_t n) { self->on_write(ec, n); };
+  ws_.text(true);
+  if (!queue_.empty()) {
+    writing_message_ = std::move(queue_.front());
+    queue_.pop_front();
+    writing_ = true;
+    ws_.async_write(net::buffer(*writing_message_), std::move(done));
+  } else if (state_slot_) {
+    writing_state_ = std::move(state_slot_);
+    state_slot_.reset();
+    writing_suffix_ = state_suffix(dropped_.load());
+    writing_ = true;
+    const std::array<net::const_buffer, 2> buffers{net::buffer(*writing_state_),
+                                                   net::buffer(writing_suffix_)};
+    states_sent_.fetch_add(1);
+    ws_.async_write(buffers, std::move(done));
+  }
+}
+
+void WebSocketSession::on_write(beast::error_code ec, std::size_t) {
+  writing_ = false;
+  writing_message_.reset();
+  writing_state_.reset();
+  if (ec) return fail(ec);
+  do_write();
+}
+
+void WebSocketSession::fail(beast::error_code) {
+  if (closed_) return;
+  closed_ = true;
+  queue_.clear();
+  state_slot_.reset();
+  if (open_) host_.on_ws_close(*this);
+  beast::error_code ignored;
+  beast::get_lowest_layer(ws_).socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
+}
+
+}  // namespace krhr::server

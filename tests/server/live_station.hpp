@@ -1,0 +1,33 @@
+#pragma once
+
+#include <memory>
+
+#include "server/net/station_server.hpp"
+#include "tests/station/station_fixture.hpp"
+
+namespace krhr::test {
+
+inline constexpr const char* kTestToken = "test-operator-token";
+
+// The simulated station in real time with its server on a free loopback port.
+struct LiveStation {
+  explicit LiveStation(server::ServerConfig config = {}) : station(default_sim_settings()) {
+    config.port = 0;
+    if (config.token.empty()) config.token = kTestToken;
+    if (!config.log) config.log = [](std::string_view) {};
+    server = std::make_unique<server::StationServer>(station, std::move(config));
+    (void)station.start();
+    server->start();
+  }
+  ~LiveStation() {
+    server->stop();
+    station.shutdown();
+  }
+  [[nodiscard]] unsigned short port() const { return server->port(); }
+  [[nodiscard]] std::string operator_path() const { return std::string("/ws?token=") + kTestToken; }
+
+  rt::Station station;
+  std::unique_ptr<server::StationServer> server;
+};
+
+}  // namespace krhr::test

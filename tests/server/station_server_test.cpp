@@ -1,0 +1,372 @@
+// The server over real loopback connections, with the simulated station running in real time.
+#include "server/net/station_server.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <random>
+#include <thread>
+
+#include "tests/server/json_schema_check.hpp"
+#include "tests/server/live_station.hpp"
+#include "tests/server/ws_test_client.hpp"
+
+namespace krhr::test {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+TEST(StationServer, SendsHelloThenStatesAtOneHundredHertzForFiveSeconds) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect(live.operator_path()), 101);
+  const auto hello = c.read_json();
+  ASSERT_TRUE(hello);
+  EXPECT_EQ(message_violation(*hello), "");
+  EXPECT_EQ((*hello)["type"], "hello");
+  EXPECT_EQ((*hello)["role"], "operator");
+  EXPECT_TRUE((*hello)["simulated"].get<bool>());
+  EXPECT_TRUE((*hello)["robot"].contains("home_p"));
+
+  ASSERT_TRUE(c.read_type("state"));  // the rate counts from the first state on
+  const auto t0 = Clock::now();
+  int states = 0;
+  std::uint64_t last_seq = 0;
+  while (Clock::now() - t0 < 5s) {
+    const auto m = c.read_json(500ms);
+    ASSERT_TRUE(m);
+    ASSERT_EQ(message_violation(*m), "") << m->dump().substr(0, 200);
+    if ((*m)["type"] != "state") continue;
+    ++states;
+    const auto seq = (*m)["seq"].get<std::uint64_t>();
+    EXPECT_GE(seq, last_seq);
+    last_seq = seq;
+  }
+  const double rate = states / std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("[ figures  ] state rate over 5 s: %.2f Hz (%d states)\n", rate, states);
+  EXPECT_NEAR(rate, 100.0, 5.0);
+}
+
+TEST(StationServer, AcknowledgesAParameterAndShowsItInRestAndTheNextHello) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect(live.operator_path()), 101);
+  ASSERT_TRUE(c.read_type("hello"));
+  const auto ack = c.command(11, "set_param", {{"name", "torque_limit"}, {"value", 0.8}});
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(message_violation(*ack), "");
+  EXPECT_EQ((*ack)["type"], "ack") << ack->dump();
+  EXPECT_EQ((*ack)["value"], 0.8);
+
+  const auto params = http_request(live.port(), http::verb::get, "/api/params").json();
+  bool seen = false;
+  for (const auto& p : params) {
+    if (p["name"] == "torque_limit") {
+      EXPECT_DOUBLE_EQ(p["value"].get<double>(), 0.8);
+      seen = true;
+    }
+  }
+  EXPECT_TRUE(seen);
+  WsClient d(live.port());
+  ASSERT_EQ(d.connect("/ws"), 101);
+  const auto hello = d.read_type("hello");
+  ASSERT_TRUE(hello);
+  for (const auto& p : (*hello)["params"]) {
+    if (p["name"] == "torque_limit") {
+      EXPECT_DOUBLE_EQ(p["value"].get<double>(), 0.8);
+    }
+  }
+  bool announced = false;
+  for (const auto& e : c.events)
+    announced = announced || e["kind"] == "param_change";
+  while (!announced) {
+    const auto e = c.read_type("event", 1000ms);
+    if (!e) break;
+    EXPECT_EQ(message_violation(*e), "");
+    if ((*e)["kind"] == "param_change") {
+      announced = true;
+      EXPECT_EQ((*e)["name"], "torque_limit");
+      EXPECT_DOUBLE_EQ((*e)["new"].get<double>(), 0.8);
+    }
+  }
+  EXPECT_TRUE(announced) << "the parameter change is announced as an event";
+}
+
+TEST(StationServer, RefusesOutOfRangeAndWrongTypeValuesNamingTheField) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect(live.operator_path()), 101);
+  ASSERT_TRUE(c.read_type("hello"));
+  auto e = c.command(3, "set_param", {{"name", "torque_limit"}, {"value", 5}});
+  ASSERT_TRUE(e);
+  EXPECT_EQ(message_violation(*e), "");
+  EXPECT_EQ((*e)["field"], "args.value");
+  EXPECT_EQ((*e)["message"], "torque_limit must be in [0, 1.03] N m");
+  e = c.command(4, "set_param", {{"name", "torque_limit"}, {"value", "high"}});
+  EXPECT_EQ((*e)["field"], "args.value");
+  EXPECT_EQ((*e)["code"], "invalid");
+  e = c.command(5, "set_mode", {{"mode", "warp"}});
+  EXPECT_EQ((*e)["field"], "args.mode");
+  // The controller's own refusal comes back as an error too.
+  e = c.command(6, "set_mode", {{"mode", "jog"}});
+  EXPECT_EQ((*e)["type"], "error");
+  EXPECT_EQ((*e)["code"], "refused");
+  EXPECT_EQ(c.command(7, "gripper", {{"action", "open"}}).value()["type"], "ack");
+}
+
+TEST(StationServer, TreatsAClientWithoutTheTokenAsAViewer) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect("/ws"), 101);
+  EXPECT_EQ(c.read_type("hello").value()["role"], "viewer");
+  for (const std::string name : {"estop", "take_control"}) {
+    const auto e = c.command(1, name);
+    ASSERT_TRUE(e);
+    EXPECT_EQ((*e)["code"], "not_operator") << name;
+    EXPECT_NE((*e)["message"].get<std::string>().find("not_operator"), std::string::npos);
+  }
+  WsClient wrong(live.port());
+  ASSERT_EQ(wrong.connect("/ws?token=guess"), 101);
+  EXPECT_EQ(wrong.read_type("hello").value()["role"], "viewer");
+}
+
+TEST(StationServer, RefusesAForeignOriginWith403AndAForeignHostWith421) {
+  LiveStation live;
+  const std::string self = "127.0.0.1:" + std::to_string(live.port());
+  EXPECT_EQ(WsClient(live.port()).connect("/ws", self, "http://evil.example"), 403);
+  EXPECT_EQ(WsClient(live.port()).connect("/ws", "evil.example:" + std::to_string(live.port())),
+            421);
+  EXPECT_EQ(WsClient(live.port()).connect("/ws", self, "http://" + self), 101);
+  EXPECT_EQ(WsClient(live.port()).connect("/ws", "localhost"), 101);
+  EXPECT_EQ(WsClient(live.port())
+                .connect("/ws", "localhost:" + std::to_string(live.port()),
+                         "http://localhost:" + std::to_string(live.port())),
+            101);
+  EXPECT_EQ(WsClient(live.port()).connect("/elsewhere"), 404);
+}
+
+TEST(StationServer, ASecondOperatorIsAViewerUntilItTakesControl) {
+  LiveStation live;
+  WsClient a(live.port());
+  WsClient b(live.port());
+  ASSERT_EQ(a.connect(live.operator_path()), 101);
+  EXPECT_EQ(a.read_type("hello").value()["role"], "operator");
+  ASSERT_EQ(b.connect(live.operator_path()), 101);
+  EXPECT_EQ(b.read_type("hello").value()["role"], "viewer");
+  EXPECT_EQ(b.command(1, "gripper", {{"action", "close"}}).value()["code"], "not_operator");
+  const auto took = b.command(2, "take_control");
+  ASSERT_TRUE(took);
+  EXPECT_EQ((*took)["type"], "ack");
+  EXPECT_EQ((*took)["role"], "operator");
+  std::optional<json> told;
+  while (auto e = a.read_type("event")) {
+    if ((*e)["kind"] == "lease") {
+      told = e;
+      break;
+    }
+  }
+  ASSERT_TRUE(told);
+  EXPECT_EQ((*told)["kind"], "lease");
+  EXPECT_EQ((*told)["role"], "viewer");
+  EXPECT_EQ(a.command(3, "gripper", {{"action", "close"}}).value()["code"], "not_operator");
+  EXPECT_EQ(b.command(4, "gripper", {{"action", "close"}}).value()["type"], "ack");
+  const auto status = http_request(live.port(), http::verb::get, "/api/status").json();
+  EXPECT_EQ(status["clients"]["count"], 2);
+}
+
+TEST(StationServer, AnswersAbuseWithErrorsAndKeepsTheConnection) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect(live.operator_path()), 101);
+  ASSERT_TRUE(c.read_type("hello"));
+  auto expect_error = [&](const std::string& code) {
+    const auto e = c.read_type("error");
+    ASSERT_TRUE(e) << code;
+    EXPECT_EQ(message_violation(*e), "");
+    EXPECT_EQ((*e)["code"], code);
+  };
+  c.send_text("this is not json");
+  expect_error("malformed");
+  c.send_binary(std::string("\x00\x01\x02", 3));
+  expect_error("binary");
+  c.send_text(std::string(1 << 20, 'x'));
+  expect_error("too_large");
+  c.send_text(std::string(30000, '[') + std::string(30000, ']'));
+  expect_error("malformed");
+  c.send_text(R"({"type":"command","id":9,"name":"fly"})");
+  expect_error("unknown_command");
+  c.send_text(R"({"type":"command","id":10,"name":"play"})");
+  expect_error("not_available");
+  const auto ok = c.command(12, "gripper", {{"opening", 0.03}});
+  ASSERT_TRUE(ok);
+  EXPECT_EQ((*ok)["type"], "ack") << ok->dump();
+}
+
+TEST(StationServer, ClosesWithAReasonAfterRepeatedGarbage) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect(live.operator_path()), 101);
+  for (int i = 0; i < 80; ++i)
+    c.send_text("garbage");
+  const auto deadline = Clock::now() + 3s;
+  while (!c.closed() && Clock::now() < deadline)
+    (void)c.read_text(200ms);
+  ASSERT_TRUE(c.closed());
+  EXPECT_EQ(c.close_reason().code, websocket::close_code::policy_error);
+  EXPECT_EQ(std::string(c.close_reason().reason.c_str()), "too many malformed messages");
+  EXPECT_EQ(http_request(live.port(), http::verb::get, "/api/status").status, 200);
+}
+
+TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEach) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect(live.operator_path()), 101);
+  ASSERT_TRUE(c.read_type("hello"));
+  std::mt19937 rng(20240613);
+  const std::vector<std::string> names = {"set_mode",    "set_param", "gripper", "sim_hand",
+                                          "reset_fault", "jog",       "play",    "heartbeat",
+                                          "nope",        ""};
+  const std::vector<json> values = {1,
+                                    -3.5,
+                                    1e308,
+                                    "hold",
+                                    "guide",
+                                    true,
+                                    nullptr,
+                                    json::array(),
+                                    json::array({1, 2, 3}),
+                                    json::object(),
+                                    "torque_limit",
+                                    0.02};
+  const std::vector<std::string> keys = {"mode",  "name",   "value",   "opening",   "action",
+                                         "force", "torque", "release", "spring_to", "x"};
+  auto pick = [&](const auto& v) { return v[rng() % v.size()]; };
+  int acks = 0;
+  int errors = 0;
+  for (std::uint64_t id = 1; id <= 3000; ++id) {
+    json args = json::object();
+    const int n = static_cast<int>(rng() % 3);
+    for (int k = 0; k < n; ++k)
+      args[pick(keys)] = pick(values);
+    std::string name = pick(names);
+    if (id % 7 == 0) {  // a valid one now and then: the stream must keep working
+      name = "gripper";
+      args = {{"action", id % 2 == 0 ? "open" : "close"}};
+    }
+    c.send_text(json{{"type", "command"}, {"id", id}, {"name", name}, {"args", args}}.dump());
+    if (id % 50 == 0) {  // read the replies of this batch (the server bounds its reply queue)
+      std::map<std::uint64_t, json> replies;
+      const auto deadline = Clock::now() + 3s;
+      while (replies.size() < 50 && Clock::now() < deadline) {
+        const auto m = c.read_json(1000ms);
+        ASSERT_TRUE(m) << "connection lost after " << id;
+        if ((*m)["type"] != "ack" && (*m)["type"] != "error") continue;
+        ASSERT_EQ(message_violation(*m), "") << m->dump();
+        replies[(*m)["id"].get<std::uint64_t>()] = *m;
+      }
+      ASSERT_EQ(replies.size(), 50U) << "replies missing in the batch ending at " << id;
+      for (const auto& [r, reply] : replies)
+        (reply["type"] == "ack" ? acks : errors) += 1;
+    }
+  }
+  std::printf("[ figures  ] 3000 random commands: %d acks, %d errors\n", acks, errors);
+  EXPECT_GT(errors, 1000);
+  EXPECT_GE(acks, 3000 / 7);
+  EXPECT_EQ(http_request(live.port(), http::verb::get, "/api/status").status, 200);
+}
+
+TEST(StationServer, ServesStatusParamsAndMetricsOverRest) {
+  LiveStation live;
+  const auto status = http_request(live.port(), http::verb::get, "/api/status");
+  ASSERT_EQ(status.status, 200);
+  const json s = status.json();
+  for (const char* key : {"mode", "fault", "pose", "timing", "drives", "clients", "simulated"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  EXPECT_EQ(status.headers.at("Content-Type"), "application/json");
+  const auto metrics = http_request(live.port(), http::verb::get, "/metrics");
+  EXPECT_EQ(metrics.status, 200);
+  for (const char* name :
+       {"krhr_loop_latency_p99_us", "krhr_loop_compute_mean_us", "krhr_loop_overruns_total",
+        "krhr_bus_load_ratio{bus=\"0\"}", "krhr_telemetry_clients", "krhr_telemetry_dropped_total",
+        "krhr_commands_total", "krhr_command_errors_total"}) {
+    EXPECT_NE(metrics.body.find(name), std::string::npos) << name;
+  }
+  EXPECT_EQ(http_request(live.port(), http::verb::post, "/api/status").status, 405);
+  EXPECT_EQ(http_request(live.port(), http::verb::get, "/api/nothing").status, 404);
+}
+
+TEST(StationServer, ChangesAParameterOverRestOnlyWithTheBearerToken) {
+  LiveStation live;
+  const std::string body = R"({"value":0.5})";
+  const std::map<std::string, std::string> bearer = {
+      {"Authorization", std::string("Bearer ") + kTestToken}};
+  EXPECT_EQ(http_request(live.port(), http::verb::put, "/api/params/torque_limit", body).status,
+            401);
+  EXPECT_EQ(http_request(live.port(), http::verb::put, "/api/params/torque_limit", body,
+                         {{"Authorization", "Bearer wrong"}})
+                .status,
+            403);
+  EXPECT_EQ(http_request(live.port(), http::verb::put, "/api/params/nope", body, bearer).status,
+            404);
+  const auto bad = http_request(live.port(), http::verb::put, "/api/params/torque_limit",
+                                R"({"value":7})", bearer);
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_EQ(bad.json()["field"], "value");
+  EXPECT_EQ(bad.json()["message"], "torque_limit must be in [0, 1.03] N m");
+  EXPECT_EQ(http_request(live.port(), http::verb::put, "/api/params/torque_limit",
+                         R"({"value":"x"})", bearer)
+                .json()["field"],
+            "value");
+  const auto ok =
+      http_request(live.port(), http::verb::put, "/api/params/torque_limit", body, bearer);
+  ASSERT_EQ(ok.status, 200) << ok.body;
+  EXPECT_DOUBLE_EQ(ok.json()["value"].get<double>(), 0.5);
+  for (const auto& p : http_request(live.port(), http::verb::get, "/api/params").json()) {
+    if (p["name"] == "torque_limit") {
+      EXPECT_DOUBLE_EQ(p["value"].get<double>(), 0.5);
+    }
+  }
+}
+
+TEST(StationServer, ServesStaticFilesWithTypesCachingAndNoEscape) {
+  namespace fs = std::filesystem;
+  const fs::path base = fs::temp_directory_path() / ("krhr_web_" + std::to_string(::getpid()));
+  fs::create_directories(base / "web");
+  std::ofstream(base / "web" / "index.html") << "<!doctype html><title>t</title>";
+  std::ofstream(base / "web" / "app.mjs") << "export const x = 1;";
+  std::ofstream(base / "web" / "m.wasm") << "\0asm";
+  std::ofstream(base / "web" / "i.svg") << "<svg/>";
+  std::ofstream(base / "secret") << "s";
+  {
+    server::ServerConfig config;
+    config.web_root = base / "web";
+    LiveStation live(config);
+    const auto index = http_request(live.port(), http::verb::get, "/");
+    EXPECT_EQ(index.status, 200);
+    EXPECT_EQ(index.headers.at("Content-Type"), "text/html; charset=utf-8");
+    EXPECT_EQ(index.headers.at("Cache-Control"), "no-cache");
+    EXPECT_EQ(index.body, "<!doctype html><title>t</title>");
+    EXPECT_EQ(http_request(live.port(), http::verb::get, "/app.mjs").headers.at("Content-Type"),
+              "text/javascript; charset=utf-8");
+    EXPECT_EQ(http_request(live.port(), http::verb::get, "/m.wasm").headers.at("Content-Type"),
+              "application/wasm");
+    const auto svg = http_request(live.port(), http::verb::head, "/i.svg");
+    EXPECT_EQ(svg.status, 200);
+    EXPECT_EQ(svg.headers.at("Content-Type"), "image/svg+xml");
+    EXPECT_EQ(http_request(live.port(), http::verb::get, "/../secret").status, 404);
+    EXPECT_EQ(http_request(live.port(), http::verb::get, "/%2e%2e/secret").status, 404);
+    const auto missing = http_request(live.port(), http::verb::get, "/missing.js");
+    EXPECT_EQ(missing.status, 404);
+    EXPECT_EQ(missing.body, "Not Found\n");
+    const auto post = http_request(live.port(), http::verb::post, "/index.html", "x");
+    EXPECT_EQ(post.status, 405);
+    EXPECT_EQ(post.headers.at("Allow"), "GET, HEAD");
+  }
+  fs::remove_all(base);
+}
+
+}  // namespace
+}  // namespace krhr::test
