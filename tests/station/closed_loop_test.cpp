@@ -20,33 +20,13 @@ using krhr::sim::HandInput;
 using krhr::test::apply;
 using krhr::test::set_mode;
 
-class ClosedLoop : public ::testing::Test {
+class ClosedLoop : public krhr::test::SimStationTest {
  protected:
-  ClosedLoop() : station_(krhr::test::default_sim_settings()) {
-    station_.run_for(0.3);  // starts in hold
-    EXPECT_EQ(state().mode, Mode::kHold);
-  }
-  krhr::rt::StateSnapshot state() { return station_.channels().state.load(); }
-  krhr::sim::SimulatedRobot& sim() { return *station_.sim(); }
+  ClosedLoop() { EXPECT_EQ(state().mode, Mode::kHold); }
   Vector3d p() { return sim().dynamics().pose().p; }
   void guide() {
     ASSERT_EQ(apply(station_, set_mode(Mode::kGuide)).status, krhr::controller::CommandStatus::kOk);
   }
-  void set_param(ParamId id, double v) {
-    Command c;
-    c.kind = CommandKind::kSetParam;
-    c.param = id;
-    c.value = v;
-    ASSERT_EQ(apply(station_, c).status, krhr::controller::CommandStatus::kOk);
-  }
-  void push(const Vector3d& force, const Vector3d& torque = Vector3d::Zero()) {
-    HandInput h;
-    h.kind = HandInput::Kind::kWrench;
-    h.wrench.force_N = force;
-    h.wrench.torque_Nm = torque;
-    sim().set_hand(h);
-  }
-  void release() { sim().set_hand(HandInput{}); }
 
   // Mean interaction force while a stiff spring drags the platform at 5 cm/s along x for 1 s.
   double drag_force_N() {
@@ -69,8 +49,6 @@ class ClosedLoop : public ::testing::Test {
     release();
     return sum / n;
   }
-
-  krhr::rt::Station station_;
 };
 
 TEST_F(ClosedLoop, GuidingFeelsLightAndHoldingIsAtLeastTenTimesStiffer) {

@@ -22,26 +22,7 @@ using krhr::sim::HandInput;
 using krhr::test::apply;
 using krhr::test::set_mode;
 
-class Safety : public ::testing::Test {
- protected:
-  Safety() : station_(krhr::test::default_sim_settings()) { station_.run_for(0.3); }
-  krhr::rt::StateSnapshot state() { return station_.channels().state.load(); }
-  krhr::sim::SimulatedRobot& sim() { return *station_.sim(); }
-  CommandStatus set_param(ParamId id, double v) {
-    Command c;
-    c.kind = CommandKind::kSetParam;
-    c.param = id;
-    c.value = v;
-    return apply(station_, c).status;
-  }
-  void push(const Vector3d& force) {
-    HandInput h;
-    h.kind = HandInput::Kind::kWrench;
-    h.wrench.force_N = force;
-    sim().set_hand(h);
-  }
-  krhr::rt::Station station_;
-};
+using Safety = krhr::test::SimStationTest;
 
 TEST_F(Safety, PushingTowardsASingularityStopsAtTheWallAboveTheStopLevel) {
   // Levels just below the home margin (leg I1 = 0.574), then a steady push down: the S centres

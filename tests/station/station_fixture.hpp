@@ -1,5 +1,7 @@
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <memory>
 
 #include "control/kinematics/geometry.hpp"
@@ -35,5 +37,34 @@ inline controller::Command set_mode(controller::Mode m) {
   c.mode = m;
   return c;
 }
+
+inline controller::Command param_command(controller::ParamId id, double value) {
+  controller::Command c;
+  c.kind = controller::CommandKind::kSetParam;
+  c.param = id;
+  c.value = value;
+  return c;
+}
+
+// A simulated station that has run its start-up (hold), with the hand of the simulation.
+class SimStationTest : public ::testing::Test {
+ protected:
+  SimStationTest() : station_(default_sim_settings()) { station_.run_for(0.3); }
+  rt::StateSnapshot state() { return station_.channels().state.load(); }
+  sim::SimulatedRobot& sim() { return *station_.sim(); }
+  controller::CommandStatus set_param(controller::ParamId id, double v) {
+    return apply(station_, param_command(id, v)).status;
+  }
+  void push(const kin::Vector3d& force, const kin::Vector3d& torque = kin::Vector3d::Zero()) {
+    sim::HandInput h;
+    h.kind = sim::HandInput::Kind::kWrench;
+    h.wrench.force_N = force;
+    h.wrench.torque_Nm = torque;
+    sim().set_hand(h);
+  }
+  void release() { sim().set_hand(sim::HandInput{}); }
+
+  rt::Station station_;
+};
 
 }  // namespace krhr::test
