@@ -28,7 +28,7 @@ TEST(StationBlackBox, ASilentDriveFaultStoresTheTwoSecondsBeforeIt) {
   run(3.0);
   ASSERT_EQ(krhr::test::apply(station, krhr::test::set_mode(Mode::kGuide)).status,
             krhr::controller::CommandStatus::kOk);
-  run(1.0);
+  run(2.5);
   station.sim()->drive(7).set_fault(krhr::sim::InjectedFault::kSilence, true);
   run(0.5);
   ASSERT_EQ(station.channels().state.load().mode, Mode::kFault);
