@@ -10,6 +10,10 @@
 namespace krhr::controller {
 namespace {
 
+bool any_drive_faulted(const DriveFeedback& fb) noexcept {
+  return std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
+}
+
 bool is_motion_mode(Mode m) noexcept {
   return m == Mode::kHold || m == Mode::kGuide || m == Mode::kJog || m == Mode::kPlayback;
 }
@@ -262,7 +266,7 @@ void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
   if (!is_motion_mode(mode) || fault_reset_pending_) return;
   if (fb.silent) return raise_fault(FaultCode::kDriveSilent, t_s, events);
   if (fb.bus_fault) return raise_fault(FaultCode::kBusFault, t_s, events);
-  if (std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; })) {
+  if (any_drive_faulted(fb)) {
     return raise_fault(FaultCode::kDriveFault, t_s, events);
   }
   if (config_.overrun_budget_per_s >= 0 &&
@@ -341,18 +345,16 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
     set_mode(Mode::kDisabled, t_s, events);
   }
 
+  // A fault reset is requested for at least a few cycles (the drives act on the rising edge of
+  // controlword bit 7, one cycle later) and until every drive reports clear, for at most 1 s.
+  if (fault_reset_pending_ && t_s - fault_reset_since_s_ > 0.01 &&
+      (!(fb.silent || any_drive_faulted(fb)) || t_s - fault_reset_since_s_ > 1.0)) {
+    fault_reset_pending_ = false;
+  }
+
   kin::Theta wanted = kin::Theta::Zero();
   switch (status_.mode) {
     case Mode::kDisabled: {
-      // A fault reset is requested for at least a few cycles (the drives act on the rising edge
-      // of controlword bit 7, one cycle later) and until every drive reports clear, for at most 1
-      // s.
-      const bool faulted =
-          fb.silent || std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
-      if (fault_reset_pending_ && t_s - fault_reset_since_s_ > 0.01 &&
-          (!faulted || t_s - fault_reset_since_s_ > 1.0)) {
-        fault_reset_pending_ = false;
-      }
       out.drives = fault_reset_pending_ ? DriveRequest::kFaultReset : DriveRequest::kDisable;
       status_.enabling = false;
       if (finite) status_.reference = fb.theta;
@@ -360,9 +362,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
       break;
     }
     case Mode::kFault: {
-      const bool faulted =
-          std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
-      out.drives = faulted ? DriveRequest::kDisable : DriveRequest::kEnable;
+      out.drives = any_drive_faulted(fb) ? DriveRequest::kDisable : DriveRequest::kEnable;
       if (finite) stop_law(fb, wanted);
       break;
     }
@@ -370,12 +370,6 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
     case Mode::kGuide:
     case Mode::kJog:
     case Mode::kPlayback: {
-      const bool faulted =
-          fb.silent || std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
-      if (fault_reset_pending_ && t_s - fault_reset_since_s_ > 0.01 &&
-          (!faulted || t_s - fault_reset_since_s_ > 1.0)) {
-        fault_reset_pending_ = false;
-      }
       out.drives = fault_reset_pending_ ? DriveRequest::kFaultReset : DriveRequest::kEnable;
       if (fault_reset_pending_ || !all_enabled(fb)) {
         if (!status_.enabling) {
