@@ -4,6 +4,7 @@ find_package(benchmark REQUIRED)
 #   cmake --build --preset release --target krhr_bench && build/release/bench/krhr_bench
 add_executable(krhr_bench
   controller_bench.cpp
+  trajectory_bench.cpp
   kinematics_bench.cpp
   store_bench.cpp
 )
