@@ -4,6 +4,7 @@ add_subdirectory(trajectory)
 add_library(krhr_controller STATIC
   beta3_policy.cpp
   controller.cpp
+  controller_motion.cpp
   params.cpp
   safety_walls.cpp
 )

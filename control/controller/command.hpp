@@ -22,8 +22,21 @@ enum class CommandKind : std::uint8_t {
   kSimHand,        // vec = force [N] + torque [N m] (base, at the platform origin), or spring
   kSimHandSpring,  // vec[0..2] = target p, quat = target orientation
   kSimHandRelease,
-  kShutdown,  // the station stops: motion to rest, drives disabled (also from fault)
+  kShutdown,     // the station stops: motion to rest, drives disabled (also from fault)
+  kJog,          // vec = linear [m/s] + angular [rad/s], value = gripper [m/s], flags: frame
+  kHeartbeat,    // the operator still holds a hold-to-run control (jog, move_to_start)
+  kPlay,         // path_id = the path staged through StationChannels::paths; flags: step
+  kMoveToStart,  // path_id as for kPlay; runs only while heartbeats arrive
+  kPause,
+  kResume,
+  kStopMotion,  // smooth stop of jog or playback, then hold
+  kStep,        // in a paused playback: on to the next rest point
+  kSetSpeed,    // value = speed scale 0..1
 };
+
+// Command::flags bits.
+inline constexpr std::uint8_t kJogPlatformFrame = 1;  // kJog: velocities in the platform frame
+inline constexpr std::uint8_t kPlayStep = 2;          // kPlay: stop at the first rest point
 
 struct Command {
   CommandKind kind = CommandKind::kEstop;
@@ -33,6 +46,8 @@ struct Command {
   double value = 0;
   std::array<double, 6> vec{};
   std::array<double, 4> quat_wxyz{1, 0, 0, 0};
+  std::uint64_t path_id = 0;
+  std::uint8_t flags = 0;
 };
 
 enum class CommandStatus : std::uint8_t {

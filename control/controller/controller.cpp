@@ -46,6 +46,16 @@ void Controller::set_mode(Mode mode, double t_s, EventSink& events) noexcept {
   events.emit(e);
   const Mode previous = status_.mode;
   status_.mode = mode;
+  feedforward_valid_ = false;
+  if (mode != Mode::kPlayback) runner_.clear();
+  if (mode == Mode::kJog) {
+    jog_ = JogState{};
+    deadman_reported_ = false;
+  }
+  if ((mode == Mode::kJog || mode == Mode::kPlayback) && previous == Mode::kGuide &&
+      status_.kinematics_ok) {
+    hold_pose_ = measured_.pose;  // continue from where the hand left the platform
+  }
   if (is_motion_mode(mode) && !is_motion_mode(previous)) {
     // Nothing is supervised or commanded until every drive is enabled and the reference is
     // taken from where the robot is.
@@ -64,7 +74,16 @@ void Controller::raise_fault(FaultCode code, double t_s, EventSink& events) noex
   rt::Event e = make_event(rt::EventKind::kFault, t_s);
   e.code = static_cast<std::int32_t>(code);
   e.set_name("fault");
-  e.set_text(to_string(code));
+  if (status_.mode == Mode::kPlayback && runner_.active()) {
+    const int waypoint = runner_.point().target_waypoint;
+    e.detail = static_cast<std::uint32_t>(waypoint < 0 ? 0 : waypoint);
+    char text[160];
+    std::snprintf(text, sizeof text, "%s (playback towards waypoint %d)", to_string(code).data(),
+                  waypoint);
+    e.set_text(text);
+  } else {
+    e.set_text(to_string(code));
+  }
   events.emit(e);
   set_mode(Mode::kFault, t_s, events);
   status_.enabling = false;
@@ -85,6 +104,17 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
       }
       if (from == Mode::kFault) {
         r.set(CommandStatus::kRefused, "mode", "in fault: reset_fault first, then hold");
+        return;
+      }
+      if ((from == Mode::kJog || from == Mode::kPlayback) && to == Mode::kHold) {
+        Command stop = c;
+        stop.kind = CommandKind::kStopMotion;
+        motion_command(stop, t_s, r, events);
+        return;
+      }
+      if (from == Mode::kJog || from == Mode::kPlayback) {
+        r.set(CommandStatus::kRefused, "mode",
+              "in jog or playback: stop first (set_mode hold or stop), or estop");
         return;
       }
       if (to == Mode::kJog || to == Mode::kPlayback) {
@@ -162,6 +192,17 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
         set_mode(Mode::kDisabled, t_s, events);
       }
       return;
+    case CommandKind::kJog:
+    case CommandKind::kHeartbeat:
+    case CommandKind::kPlay:
+    case CommandKind::kMoveToStart:
+    case CommandKind::kPause:
+    case CommandKind::kResume:
+    case CommandKind::kStopMotion:
+    case CommandKind::kStep:
+    case CommandKind::kSetSpeed:
+      motion_command(c, t_s, r, events);
+      return;
     case CommandKind::kSimHand:
     case CommandKind::kSimHandSpring:
     case CommandKind::kSimHandRelease:
@@ -194,14 +235,24 @@ void Controller::ramp_gripper(double dt_s) noexcept {
   status_.offset_reference_m -= std::clamp(status_.offset_reference_m, -step, step);
 }
 
-void Controller::hold_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
+void Controller::hold_law(double dt_s, const DriveFeedback& fb, kin::Theta& torque) noexcept {
+  kin::Theta reference_rate = kin::Theta::Zero();
   if (kin::solve_ik_gripper(geometry_, hold_pose_, status_.gripper_reference_m,
                             status_.offset_reference_m, status_.beta3_target,
                             candidate_) == kin::KinStatus::kOk) {
+    // A moving reference (jog, playback): damp the velocity error, not the velocity, so that
+    // the joints follow without lag.
+    const bool moving = status_.mode == Mode::kJog || status_.mode == Mode::kPlayback;
+    if (moving && feedforward_valid_ && dt_s > 0) {
+      const double limit = config_.joint_velocity_limit_rad_s;
+      reference_rate =
+          ((candidate_.theta - status_.reference) / dt_s).cwiseMax(-limit).cwiseMin(limit);
+    }
+    feedforward_valid_ = moving;
     status_.reference = candidate_.theta;
   }
   torque = params_[ParamId::kHoldStiffness] * (status_.reference - fb.theta) -
-           params_[ParamId::kHoldDamping] * fb.theta_dot + status_.gravity_Nm;
+           params_[ParamId::kHoldDamping] * (fb.theta_dot - reference_rate) + status_.gravity_Nm;
 }
 
 void Controller::guide_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
@@ -396,8 +447,12 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
           params_[ParamId::kBeta3Rate], dt_s, beta_grip[0], beta_grip[1]);
       if (status_.mode == Mode::kGuide) {
         guide_law(fb, wanted);
+      } else if (status_.mode == Mode::kJog) {
+        jog_law(t_s, dt_s, fb, wanted, events);
+      } else if (status_.mode == Mode::kPlayback) {
+        playback_law(t_s, dt_s, fb, wanted, events);
       } else {
-        hold_law(fb, wanted);
+        hold_law(dt_s, fb, wanted);
       }
       wanted += walls_.torque_Nm;
       break;
@@ -408,6 +463,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
   } else {
     finish_torque(dt_s, wanted, out);
   }
+  publish_playback();
   const double alpha = dt_s / (config_.external_torque_filter_s + dt_s);
   const kin::Theta raw = -(status_.torque_Nm - status_.gravity_Nm);
   status_.external_torque_Nm += alpha * (raw - status_.external_torque_Nm);

@@ -8,6 +8,7 @@
 #include "control/controller/fault_code.hpp"
 #include "control/controller/mode.hpp"
 #include "control/controller/safety_walls.hpp"
+#include "control/controller/trajectory/path_runner.hpp"
 #include "control/kinematics/geometry.hpp"
 #include "control/kinematics/kinematics_state.hpp"
 
@@ -31,6 +32,25 @@ struct ControllerStatus {
   double worst_margin = 0;
   bool singularity_wall_active = false;
   bool contact = false;
+  // Playback (and move_to_start).
+  trajectory::RunState playback = trajectory::RunState::kIdle;
+  bool to_start = false;       // the path is a move_to_start
+  int playback_waypoint = -1;  // waypoint being approached or dwelt at
+  double playback_progress = 0;
+  double speed_scale = 1.0;
+};
+
+// Operator jog: velocities asked for and the velocities reached (ramped at the acceleration
+// limits), base frame.
+struct JogState {
+  kin::Vector3d linear_target_m_s = kin::Vector3d::Zero();
+  kin::Vector3d angular_target_rad_s = kin::Vector3d::Zero();
+  bool platform_frame = false;
+  double gripper_target_m_s = 0;
+  kin::Vector3d linear_m_s = kin::Vector3d::Zero();
+  kin::Vector3d angular_rad_s = kin::Vector3d::Zero();
+  bool stopping = false;  // stop asked (or deadman): ramp to rest, then hold
+  bool limited = false;   // the last step was refused by a limit (reported once)
 };
 
 // The pHRI controller (paper section V, DESIGN.md section 5): modes, hand-guiding with the
@@ -53,12 +73,28 @@ class Controller {
   [[nodiscard]] const ParamSet& params() const noexcept { return params_; }
   [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
   [[nodiscard]] const kin::Geometry& geometry() const noexcept { return geometry_; }
+  [[nodiscard]] const trajectory::PathRunner& runner() const noexcept { return runner_; }
+  [[nodiscard]] const JogState& jog() const noexcept { return jog_; }
+  // Where the station copies a planned path before the kPlay / kMoveToStart naming it.
+  [[nodiscard]] trajectory::PlannedPath& path_staging() noexcept { return staged_path_; }
 
  private:
   void set_mode(Mode mode, double t_s, EventSink& events) noexcept;
   void raise_fault(FaultCode code, double t_s, EventSink& events) noexcept;
   void begin_motion(const DriveFeedback& feedback) noexcept;
-  void hold_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
+  void hold_law(double dt_s, const DriveFeedback& feedback, kin::Theta& torque) noexcept;
+  void motion_command(const Command& command, double t_s, CommandResult& result,
+                      EventSink& events) noexcept;
+  void start_path(const Command& command, double t_s, CommandResult& result,
+                  EventSink& events) noexcept;
+  void jog_law(double t_s, double dt_s, const DriveFeedback& feedback, kin::Theta& torque,
+               EventSink& events) noexcept;
+  void playback_law(double t_s, double dt_s, const DriveFeedback& feedback, kin::Theta& torque,
+                    EventSink& events) noexcept;
+  [[nodiscard]] bool jog_step_allowed(const kin::Pose& next) noexcept;
+  void publish_playback() noexcept;
+  void operator_event(double t_s, std::string_view name, std::string_view text,
+                      EventSink& events) noexcept;
   void guide_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
   void stop_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
   [[nodiscard]] kin::Theta redundancy_damping(const DriveFeedback& feedback) noexcept;
@@ -86,6 +122,14 @@ class Controller {
   bool last_positions_known_ = true;
   bool shutting_down_ = false;
   double shutdown_since_s_ = 0;
+  // Jog and playback.
+  JogState jog_;
+  trajectory::PathRunner runner_;
+  trajectory::PlannedPath staged_path_{};
+  kin::KinematicsState jog_candidate_;
+  double heartbeat_t_s_ = -1e9;
+  bool deadman_reported_ = false;
+  bool feedforward_valid_ = false;  // the previous reference belongs to the same motion
 };
 
 }  // namespace krhr::controller

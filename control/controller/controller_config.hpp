@@ -33,7 +33,12 @@ struct ControllerConfig {
   double overspeed_damping_Nms_rad = 1.5;  // guide, above guide_angular_speed_limit
   double enable_timeout_s = 1.5;           // drives must reach operation enabled in this time
   int overrun_budget_per_s = 20;  // more missed periods within one second: fault (< 0: never)
-  double external_torque_filter_s = 0.02;  // time constant of the external torque estimate
+  double external_torque_filter_s = 0.02;   // time constant of the external torque estimate
+  double heartbeat_timeout_s = 0.3;         // jog and move_to_start stop without a heartbeat
+  double playback_joint_speed_rad_s = 3.0;  // joint limits a playback path is timed within
+  double playback_joint_accel_rad_s2 = 40.0;
+  double play_start_tolerance_m = 0.005;  // play only from this close to the first waypoint
+  double play_start_tolerance_rad = 0.05;
 };
 
 }  // namespace krhr::controller

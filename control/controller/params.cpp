@@ -50,6 +50,20 @@ constexpr std::array<ParamInfo, kParamCount> kTable{{
      "Joint tracking error that stops the robot (hold, jog, playback)"},
     {ParamId::kGripperSpeed, "gripper_speed", "m/s", 0.001, 0.2, 0.04, false,
      "Speed limit of commanded gripper motions"},
+    {ParamId::kJogSpeedLinear, "jog_speed_linear", "m/s", 0.001, 0.25, 0.05, true,
+     "Largest jog speed of the platform"},
+    {ParamId::kJogSpeedAngular, "jog_speed_angular", "rad/s", 0.01, 1.5, 0.3, true,
+     "Largest jog angular speed of the platform"},
+    {ParamId::kPlaybackSpeedLinear, "playback_speed_linear", "m/s", 0.005, 0.5, 0.1, true,
+     "Playback speed of the platform at speed scale 100 % (a waypoint's speed may only lower it)"},
+    {ParamId::kPlaybackSpeedAngular, "playback_speed_angular", "rad/s", 0.05, 3.0, 0.6, true,
+     "Playback angular speed of the platform at speed scale 100 %"},
+    {ParamId::kPlaybackAccelLinear, "playback_accel_linear", "m/s^2", 0.05, 5.0, 0.5, true,
+     "Acceleration limit of the platform in playback and jog"},
+    {ParamId::kPlaybackAccelAngular, "playback_accel_angular", "rad/s^2", 0.1, 30.0, 3.0, true,
+     "Angular acceleration limit of the platform in playback and jog"},
+    {ParamId::kMoveToStartScale, "move_to_start_scale", "", 0.05, 1.0, 0.25, false,
+     "Share of the playback speed limits used by move-to-start (hold-to-run)"},
 }};
 
 constexpr bool table_in_id_order() {

@@ -32,6 +32,13 @@ enum class ParamId : std::uint8_t {
   kCollisionTorque,
   kTrackingErrorMax,
   kGripperSpeed,
+  kJogSpeedLinear,  // largest jog speed of the platform origin
+  kJogSpeedAngular,
+  kPlaybackSpeedLinear,  // default and largest playback speed (speed scale 1)
+  kPlaybackSpeedAngular,
+  kPlaybackAccelLinear,  // acceleration limit of jog and playback
+  kPlaybackAccelAngular,
+  kMoveToStartScale,  // share of the playback limits used by move_to_start
   kCount
 };
 

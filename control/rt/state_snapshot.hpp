@@ -64,6 +64,13 @@ struct StateSnapshot {
   bool singularity_wall = false;
   bool contact = false;
 
+  // Playback: trajectory::RunState as an integer, the waypoint approached (-1: none).
+  std::uint8_t playback_state = 0;
+  bool playback_to_start = false;
+  std::int32_t playback_waypoint = -1;
+  double playback_progress = 0;
+  double speed_scale = 1;
+
   std::array<double, 9> theta{};
   std::array<double, 9> theta_dot{};
   std::array<double, 9> torque_Nm{};

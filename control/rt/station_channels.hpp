@@ -1,6 +1,7 @@
 #pragma once
 
 #include "control/controller/command.hpp"
+#include "control/controller/trajectory/planned_path.hpp"
 #include "control/rt/event.hpp"
 #include "control/rt/sample.hpp"
 #include "control/rt/seqlock.hpp"
@@ -14,7 +15,9 @@ namespace krhr::rt {
 struct StationChannels {
   explicit StationChannels(std::size_t sample_capacity = 8192) : samples(sample_capacity) {}
 
-  SpscRing<controller::Command> commands{256};       // server -> control
+  SpscRing<controller::Command> commands{256};  // server -> control
+  // server -> control: checked paths, pushed before the kPlay / kMoveToStart naming them.
+  SpscRing<trajectory::PlannedPath> paths{4};
   SpscRing<controller::CommandResult> results{256};  // control -> server
   SpscRing<Event> events_for_store{1024};            // control -> logger
   SpscRing<Event> events_for_server{1024};           // control -> server

@@ -111,6 +111,13 @@ void StationTask::apply_commands(double t_s) noexcept {
         sim_->set_hand(hand);
       }
     } else {
+      if (c.kind == controller::CommandKind::kPlay ||
+          c.kind == controller::CommandKind::kMoveToStart) {
+        // The path was pushed before its command: take paths until the one it names.
+        trajectory::PlannedPath& staged = controller_.path_staging();
+        while (staged.id != c.path_id && channels_.paths.pop(staged)) {
+        }
+      }
       controller_.command(c, t_s, r, sink);
     }
     (void)channels_.results.push(r);
@@ -180,6 +187,11 @@ void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
   s.worst_margin = st.worst_margin;
   s.singularity_wall = st.singularity_wall_active;
   s.contact = st.contact;
+  s.playback_state = static_cast<std::uint8_t>(st.playback);
+  s.playback_to_start = st.to_start;
+  s.playback_waypoint = st.playback_waypoint;
+  s.playback_progress = st.playback_progress;
+  s.speed_scale = st.speed_scale;
   copy9(feedback_.theta, s.theta);
   copy9(feedback_.theta_dot, s.theta_dot);
   copy9(st.torque_Nm, s.torque_Nm);
