@@ -17,6 +17,8 @@ add_library(krhr_server STATIC
   net/static_files.cpp
   net/station_server.cpp
   net/websocket_session.cpp
+  teach/program_json.cpp
+  teach/teach_session.cpp
 )
 target_include_directories(krhr_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr_server PUBLIC krhr_station krhr_config Boost::headers

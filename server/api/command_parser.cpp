@@ -14,28 +14,22 @@ namespace {
 using controller::CommandKind;
 using nlohmann::json;
 
-constexpr std::array<std::string_view, 21> kNames{
-    "set_mode",        "reset_fault",   "estop",        "set_param",    "gripper",
-    "sim_hand",        "take_control",  "jog",          "heartbeat",    "record_waypoint",
-    "delete_waypoint", "move_waypoint", "save_program", "load_program", "play",
-    "pause",           "resume",        "stop",         "step",         "set_speed",
-    "move_to_start"};
+constexpr std::array<std::string_view, 23> kNames{
+    "set_mode",      "reset_fault",     "estop",           "set_param",
+    "gripper",       "sim_hand",        "take_control",    "jog",
+    "heartbeat",     "record_waypoint", "update_waypoint", "delete_waypoint",
+    "move_waypoint", "new_program",     "save_program",    "load_program",
+    "play",          "pause",           "resume",          "stop",
+    "step",          "set_speed",       "move_to_start"};
 
-// Jog, teach and playback: in the protocol, not yet in the controller.
-constexpr std::array<std::string_view, 14> kNotAvailable{"jog",
-                                                         "heartbeat",
-                                                         "record_waypoint",
-                                                         "delete_waypoint",
-                                                         "move_waypoint",
-                                                         "save_program",
-                                                         "load_program",
-                                                         "play",
-                                                         "pause",
-                                                         "resume",
-                                                         "stop",
-                                                         "step",
-                                                         "set_speed",
-                                                         "move_to_start"};
+// Bounds of what a client may ask for; the controller clamps jog to its live limits.
+constexpr double kMaxJogSpeed_m_s = 1.0;
+constexpr double kMaxJogAngular_rad_s = 5.0;
+constexpr double kMaxJogGripper_m_s = 0.2;
+constexpr double kMaxDwell_s = 3600.0;
+constexpr double kMaxWaypointSpeed_m_s = 1.0;
+constexpr double kMaxBlend_m = 0.5;
+constexpr int kMaxWaypointIndex = 10000;
 
 // Sim-hand bounds: generous for a person pushing the platform, small enough to keep the
 // simulated dynamics integrable.
@@ -139,6 +133,29 @@ class Checker {
     return true;
   }
 
+  bool integer(const json& j, const std::string& field, int lo, int hi, int& out) {
+    double v = 0;
+    if (!number(j, field, v)) return false;
+    if (v != std::floor(v) || v < lo || v > hi) {
+      return invalid(field, field + " must be an integer in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]");
+    }
+    out = static_cast<int>(v);
+    return true;
+  }
+
+  // A number in [lo, hi] (lo excluded when `open_low`).
+  bool bounded(const json& j, const std::string& field, double lo, double hi, bool open_low,
+               std::string_view unit, double& out) {
+    if (!number(j, field, out)) return false;
+    if (out < lo || out > hi || (open_low && out == lo)) {
+      return invalid(field, field + " must be in " + std::string(open_low ? "(" : "[") +
+                                number_text(lo) + ", " + number_text(hi) + "] " +
+                                std::string(unit));
+    }
+    return true;
+  }
+
   [[nodiscard]] bool failed() const noexcept { return failed_; }
   [[nodiscard]] const ErrorReply& error() const noexcept { return error_; }
 
@@ -155,17 +172,163 @@ ParseOutcome failure(const Checker& c, bool malformed = false) {
   return out;
 }
 
+bool is_motion_or_teach(std::string_view name) {
+  static constexpr std::array<std::string_view, 16> kNamesHere{"jog",
+                                                               "heartbeat",
+                                                               "record_waypoint",
+                                                               "update_waypoint",
+                                                               "delete_waypoint",
+                                                               "move_waypoint",
+                                                               "new_program",
+                                                               "save_program",
+                                                               "load_program",
+                                                               "play",
+                                                               "pause",
+                                                               "resume",
+                                                               "stop",
+                                                               "step",
+                                                               "set_speed",
+                                                               "move_to_start"};
+  for (const auto n : kNamesHere) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
+// An optional waypoint property: absent, null (`nullable`: cleared) or a number in range.
+bool optional_property(Checker& k, const json& args, const char* key, double lo, double hi,
+                       bool open_low, std::string_view unit, bool nullable,
+                       std::optional<std::optional<double>>& out) {
+  const auto it = args.find(key);
+  if (it == args.end()) return true;
+  if (it->is_null()) {
+    if (!nullable)
+      return k.invalid(std::string("args.") + key,
+                       std::string("args.") + key + " must be a number");
+    out = std::optional<double>{};
+    return true;
+  }
+  double v = 0;
+  if (!k.bounded(*it, std::string("args.") + key, lo, hi, open_low, unit, v)) return false;
+  out = std::optional<double>{v};
+  return true;
+}
+
+bool program_name(Checker& k, const json& args, std::string& out) {
+  const auto it = args.find("name");
+  if (it == args.end() || !it->is_string()) {
+    return k.invalid("args.name", "args.name must be a string: the program's name");
+  }
+  out = it->get<std::string>();
+  if (out.empty() || out.size() > kMaxProgramNameBytes) {
+    return k.invalid("args.name",
+                     "args.name must have 1 to " + std::to_string(kMaxProgramNameBytes) + " bytes");
+  }
+  for (const unsigned char ch : out) {
+    if (ch < 0x20 || ch == 0x7f) {
+      return k.invalid("args.name", "args.name must not contain control characters");
+    }
+  }
+  return true;
+}
+
+bool parse_motion_or_teach(Checker& k, const std::string& name, const json& args,
+                           ParsedCommand& out) {
+  controller::Command& cmd = out.command;
+  TeachArgs& t = out.teach;
+  const auto optional_index = [&](const char* key, std::optional<int>& into) {
+    const auto it = args.find(key);
+    if (it == args.end()) return true;
+    int v = 0;
+    if (!k.integer(*it, std::string("args.") + key, 0, kMaxWaypointIndex, v)) return false;
+    into = v;
+    return true;
+  };
+  const auto required_index = [&](const char* key, std::optional<int>& into) {
+    if (!args.contains(key)) {
+      return k.invalid(std::string("args.") + key,
+                       std::string("args.") + key + " is required (a waypoint index)");
+    }
+    return optional_index(key, into);
+  };
+  if (name == "jog") {
+    if (!k.only_keys(args, {"linear", "angular", "frame", "gripper"})) return false;
+    if (args.contains("linear") &&
+        !k.vector(args["linear"], "args.linear", 3, cmd.vec.data(), kMaxJogSpeed_m_s, "m/s")) {
+      return false;
+    }
+    if (args.contains("angular") && !k.vector(args["angular"], "args.angular", 3,
+                                              cmd.vec.data() + 3, kMaxJogAngular_rad_s, "rad/s")) {
+      return false;
+    }
+    if (const auto f = args.find("frame"); f != args.end()) {
+      if (!f->is_string() || (*f != "base" && *f != "platform")) {
+        return k.invalid("args.frame", "args.frame must be \"base\" or \"platform\"");
+      }
+      if (*f == "platform") cmd.flags |= controller::kJogPlatformFrame;
+    }
+    if (const auto g = args.find("gripper"); g != args.end()) {
+      if (!k.bounded(*g, "args.gripper", -kMaxJogGripper_m_s, kMaxJogGripper_m_s, false, "m/s",
+                     cmd.value)) {
+        return false;
+      }
+    }
+    cmd.kind = CommandKind::kJog;
+    return true;
+  }
+  if (name == "heartbeat" || name == "pause" || name == "resume" || name == "stop") {
+    if (!k.only_keys(args, {})) return false;
+    cmd.kind = name == "heartbeat" ? CommandKind::kHeartbeat
+               : name == "pause"   ? CommandKind::kPause
+               : name == "resume"  ? CommandKind::kResume
+                                   : CommandKind::kStopMotion;
+    return true;
+  }
+  if (name == "set_speed") {
+    if (!k.only_keys(args, {"scale"})) return false;
+    if (!args.contains("scale")) return k.invalid("args.scale", "args.scale is required (0..1)");
+    if (!k.bounded(args["scale"], "args.scale", 0, 1, false, "", cmd.value)) return false;
+    cmd.kind = CommandKind::kSetSpeed;
+    return true;
+  }
+  out.target = ParsedCommand::Target::kTeach;
+  if (name == "record_waypoint" || name == "update_waypoint") {
+    const bool update = name == "update_waypoint";
+    if (!k.only_keys(args, {"index", "dwell", "speed", "blend"})) return false;
+    if (!(update ? required_index("index", t.index) : optional_index("index", t.index))) {
+      return false;
+    }
+    std::optional<std::optional<double>> dwell;
+    if (!optional_property(k, args, "dwell", 0, kMaxDwell_s, false, "s", false, dwell) ||
+        !optional_property(k, args, "speed", 0, kMaxWaypointSpeed_m_s, true, "m/s", true,
+                           t.speed_m_s) ||
+        !optional_property(k, args, "blend", 0, kMaxBlend_m, false, "m", true, t.blend_m)) {
+      return false;
+    }
+    if (dwell) t.dwell_s = **dwell;
+    return true;
+  }
+  if (name == "delete_waypoint") {
+    return k.only_keys(args, {"index"}) && required_index("index", t.index);
+  }
+  if (name == "move_waypoint") {
+    return k.only_keys(args, {"from", "to"}) && required_index("from", t.from) &&
+           required_index("to", t.to);
+  }
+  if (name == "save_program" || name == "load_program") {
+    return k.only_keys(args, {"name"}) && program_name(k, args, t.program_name);
+  }
+  if (name == "play") return k.only_keys(args, {"from"}) && optional_index("from", t.from);
+  if (name == "move_to_start") {
+    return k.only_keys(args, {"index"}) && optional_index("index", t.index);
+  }
+  return k.only_keys(args, {});  // new_program, step
+}
+
 }  // namespace
 
 std::span<const std::string_view> known_command_names() noexcept {
   return kNames;
-}
-
-bool command_not_available_yet(std::string_view name) noexcept {
-  for (const auto n : kNotAvailable) {
-    if (n == name) return true;
-  }
-  return false;
 }
 
 std::optional<ErrorReply> check_param_value(const controller::ParamSet& current,
@@ -298,11 +461,9 @@ ParseOutcome parse_command(const json& message, const ParseContext& context) {
   out.name = name;
   controller::Command& cmd = out.command;
 
-  if (command_not_available_yet(name)) {
-    k.fail("not_available", "name", "not available yet: " + name);
-    return fail_with(k);
-  }
-  if (name == "set_mode") {
+  if (is_motion_or_teach(name)) {
+    if (!parse_motion_or_teach(k, name, args, out)) return fail_with(k);
+  } else if (name == "set_mode") {
     if (!k.only_keys(args, {"mode"})) return fail_with(k);
     const auto m = args.find("mode");
     std::string modes;

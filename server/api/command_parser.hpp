@@ -16,11 +16,10 @@ namespace krhr::server {
 // Limits of what a client may send.
 inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;
 inline constexpr std::size_t kMaxJsonDepth = 16;
+inline constexpr std::size_t kMaxProgramNameBytes = 64;
 
-// Every command name of protocol 1, and those the controller does not implement yet (answered
-// with an error `not_available` naming the command).
+// Every command name of protocol 1.
 [[nodiscard]] std::span<const std::string_view> known_command_names() noexcept;
-[[nodiscard]] bool command_not_available_yet(std::string_view name) noexcept;
 
 // What the validation needs to know about the station.
 struct ParseContext {
@@ -30,15 +29,30 @@ struct ParseContext {
   bool simulated = false;
 };
 
+// Arguments of the teach commands (record_waypoint, update_waypoint, delete_waypoint,
+// move_waypoint, new_program, save_program, load_program, play, step, move_to_start), checked
+// for type and range. An optional<optional<>> is absent, or present with a value or null.
+struct TeachArgs {
+  std::optional<int> index;
+  std::optional<int> from;
+  std::optional<int> to;
+  std::optional<double> dwell_s;
+  std::optional<std::optional<double>> speed_m_s;
+  std::optional<std::optional<double>> blend_m;
+  std::string program_name;
+};
+
 struct ParsedCommand {
   enum class Target : std::uint8_t {
     kController,   // `command` goes to the control thread
     kTakeControl,  // handled by the server (operator lease)
+    kTeach,        // handled by the teach session (program editing, path planning); `teach`
   };
   std::uint64_t id = 0;  // the client's id
   std::string name;
   Target target = Target::kController;
   controller::Command command;  // `id` left 0: the server assigns its own
+  TeachArgs teach;
 };
 
 struct ParseOutcome {

@@ -1,5 +1,7 @@
 #include "server/api/messages.hpp"
 
+#include "control/controller/trajectory/path_runner.hpp"
+
 #include "control/canopen/cia402_state.hpp"
 #include "control/controller/fault_code.hpp"
 #include "control/controller/mode.hpp"
@@ -78,6 +80,16 @@ json fault_json(const rt::StateSnapshot& s) {
           {"text", controller::to_string(static_cast<controller::FaultCode>(s.fault_code))}};
 }
 
+json playback_json(const rt::StateSnapshot& s) {
+  const auto run = static_cast<trajectory::RunState>(s.playback_state);
+  const bool running = run == trajectory::RunState::kRunning;
+  return {{"state", s.playback_to_start && running ? "to_start" : trajectory::to_string(run)},
+          {"to_start", s.playback_to_start},
+          {"waypoint", s.playback_waypoint},
+          {"progress", s.playback_progress},
+          {"speed_scale", s.speed_scale}};
+}
+
 json bus_load_json(const rt::StateSnapshot& s) {
   json out = json::array();
   for (std::size_t b = 0; b < s.bus_count && b < s.bus_load.size(); ++b)
@@ -101,6 +113,7 @@ std::string encode_state_open(const rt::StateSnapshot& s) {
       {"t", s.t_s},
       {"seq", s.seq},
       {"mode", controller::to_string(s.mode)},
+      {"enabling", s.enabling},
       {"pose", pose_json(s)},
       {"gripper", {{"opening", s.gripper_opening_m}, {"offset", s.gripper_offset_m}}},
       {"beta", vec3(s.beta)},
@@ -117,6 +130,7 @@ std::string encode_state_open(const rt::StateSnapshot& s) {
       {"timing", timing_json(s.timing)},
       {"drives", drives_json(s)},
       {"bus_load", bus_load_json(s)},
+      {"playback", playback_json(s)},
   };
   if (s.mode == controller::Mode::kFault) state["fault"] = fault_json(s);
   std::string text = state.dump();

@@ -29,6 +29,9 @@ inline constexpr int kProtocolVersion = 1;
 [[nodiscard]] nlohmann::json drives_json(const rt::StateSnapshot& s);
 [[nodiscard]] nlohmann::json fault_json(const rt::StateSnapshot& s);  // {code, text}
 [[nodiscard]] nlohmann::json bus_load_json(const rt::StateSnapshot& s);
+// {state: idle|running|to_start|pausing|paused|stopping|finished, to_start, waypoint, progress,
+//  speed_scale}
+[[nodiscard]] nlohmann::json playback_json(const rt::StateSnapshot& s);
 
 // The state message without its closing brace: every client completes it with its own
 // state_suffix(dropped), sent as a second buffer of the same WebSocket message, so the shared

@@ -20,6 +20,7 @@
 #include "server/net/origin_policy.hpp"
 #include "server/net/station_server.hpp"
 #include "server/store/database_path.hpp"
+#include "server/teach/store_program_repository.hpp"
 
 namespace krhr::app {
 namespace {
@@ -97,12 +98,15 @@ int run_station(std::span<const std::string_view> args) {
   for (const auto& line : station.bring_up_report().lines)
     std::cout << "  " << line << "\n";
 
-  // Built before the loop starts (it reads the initial parameters), started after.
-  server::StationServer web(station, server_config_from(options));
-
   const std::filesystem::path db_path = options.db_path.empty()
                                             ? store::default_database_path()
                                             : std::filesystem::path(options.db_path);
+  // Built before the loop starts (it reads the initial parameters), started after. Taught
+  // programs are kept in the session database.
+  server::ServerConfig server_config = server_config_from(options);
+  server::StoreProgramRepository programs(db_path);
+  server_config.programs = &programs;
+  server::StationServer web(station, std::move(server_config));
   SessionLogger logger(db_path, station.channels(),
                        config::load_robot_config(config_path).raw.dump(), options.log_hz);
   logger.start();

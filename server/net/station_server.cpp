@@ -51,6 +51,18 @@ StationServer::StationServer(rt::Station& station, ServerConfig config)
       telemetry_timer_(hub_),
       poll_timer_(hub_),
       params_(station.controller().params()) {
+  TeachDeps teach;
+  teach.geometry = station.geometry();
+  teach.controller = station.settings().controller;
+  teach.state = [this] { return channels_.state.load(); };
+  teach.params = [this] { return params(); };
+  teach.push_path = [this](const trajectory::PlannedPath& path) {
+    return channels_.paths.push(path);
+  };
+  teach.submit = [this](controller::Command c, CommandDone done) { submit(c, std::move(done)); };
+  teach.broadcast = [this](const std::string& message) { broadcast(message); };
+  teach.programs = config_.programs;
+  teach_ = std::make_unique<TeachSession>(std::move(teach));
   if (!(config_.telemetry_hz >= 1 && config_.telemetry_hz <= 500)) {
     throw std::invalid_argument("server: telemetry rate " + std::to_string(config_.telemetry_hz) +
                                 " Hz outside 1..500");
@@ -174,6 +186,8 @@ std::string StationServer::on_ws_open(const std::shared_ptr<WebSocketSession>& s
   }
   if (role == "operator")
     log("operator lease to client " + std::to_string(s->id()) + " (" + s->remote() + ")");
+  // Posted: it follows the hello.
+  s->send(std::make_shared<const std::string>(teach_->program_message()));
   return encode_hello(role, robot_json_, params, simulated_);
 }
 
@@ -187,17 +201,27 @@ void StationServer::on_ws_close(WebSocketSession& s) {
     was_operator = lease_.release(s.id());
   }
   if (!was_operator) return;
-  const controller::Mode mode = channels_.state.load().mode;
   std::string line = "operator client " + std::to_string(s.id()) + " disconnected";
-  if (mode == controller::Mode::kJog || mode == controller::Mode::kPlayback) {
-    controller::Command hold;
-    hold.kind = controller::CommandKind::kSetMode;
-    hold.mode = controller::Mode::kHold;
-    submit(hold, [](const CommandOutcome&) {});
-    line += " during " + std::string(controller::to_string(mode)) + ": motion stopped (hold)";
-  }
+  stop_motion_of_lost_operator(line);
   log(line);
   broadcast_lease("the operator disconnected; the lease is free");
+}
+
+// Jog and playback belong to the operator who started them: when the lease is lost (the
+// connection dropped, or another client took over), the motion stops smoothly and ends in hold.
+void StationServer::stop_motion_of_lost_operator(std::string& line) {
+  const controller::Mode mode = channels_.state.load().mode;
+  if (mode != controller::Mode::kJog && mode != controller::Mode::kPlayback) return;
+  controller::Command stop;
+  stop.kind = controller::CommandKind::kStopMotion;
+  submit(stop, [](const CommandOutcome&) {});
+  line += " during " + std::string(controller::to_string(mode)) + ": motion stopped (then hold)";
+}
+
+void StationServer::broadcast(const std::string& message) {
+  const auto shared = std::make_shared<const std::string>(message);
+  for (const auto& s : sessions())
+    s->send(shared);
 }
 
 void StationServer::send_error(const std::shared_ptr<WebSocketSession>& s, const ErrorReply& e) {
@@ -229,6 +253,17 @@ void StationServer::on_ws_message(const std::shared_ptr<WebSocketSession>& s,
                              "take_control to take it over"
                            : "not_operator: viewers cannot command the robot; connect with "
                              "the operator token (?token=...)"});
+  }
+  if (pc.target == ParsedCommand::Target::kTeach) {
+    teach_->handle(pc, [this, s, id = pc.id](const TeachReply& r) {
+      if (!r.ok) {
+        ErrorReply e = r.error;
+        e.id = id;
+        return send_error(s, e);
+      }
+      s->send(std::make_shared<const std::string>(encode_ack(id, r.extra)));
+    });
+    return;
   }
   json extra = json::object();
   if (pc.command.kind == controller::CommandKind::kSetParam) {
@@ -272,7 +307,10 @@ void StationServer::take_control(const std::shared_ptr<WebSocketSession>& s,
       std::make_shared<const std::string>(encode_ack(client_command_id, {{"role", "operator"}})));
   std::string line =
       "operator lease taken by client " + std::to_string(s->id()) + " (" + s->remote() + ")";
-  if (previous) line += " from client " + std::to_string(*previous);
+  if (previous) {
+    line += " from client " + std::to_string(*previous);
+    stop_motion_of_lost_operator(line);
+  }
   log(line);
   broadcast_lease(previous ? "control taken over by client " + std::to_string(s->id())
                            : "control taken by client " + std::to_string(s->id()));

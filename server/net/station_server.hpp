@@ -24,6 +24,8 @@
 #include "server/api/router.hpp"
 #include "server/net/origin_policy.hpp"
 #include "server/net/session_host.hpp"
+#include "server/teach/program_repository.hpp"
+#include "server/teach/teach_session.hpp"
 
 namespace krhr::server {
 
@@ -42,6 +44,8 @@ struct ServerConfig {
   int send_buffer_bytes = 8 * 1024;  // SO_SNDBUF of every connection (the kernel doubles it)
   std::chrono::milliseconds command_timeout{1000};
   std::chrono::milliseconds result_poll{2};
+  // Taught programs are saved and loaded here (null: save/load refused).
+  ProgramRepository* programs = nullptr;
   // Lease changes and other operator actions, one line each. Default: standard error.
   std::function<void(std::string_view)> log;
 };
@@ -103,6 +107,8 @@ class StationServer final : private SessionHost, private ApiBackend {
   void submit(controller::Command command, CommandDone done) override;
 
   void take_control(const std::shared_ptr<WebSocketSession>& s, std::uint64_t client_command_id);
+  void stop_motion_of_lost_operator(std::string& line);
+  void broadcast(const std::string& message);
   void broadcast_lease(std::string_view text);
   void send_error(const std::shared_ptr<WebSocketSession>& s, const ErrorReply& e);
   std::vector<std::shared_ptr<WebSocketSession>> sessions() const;
@@ -123,6 +129,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   const double grip_min_m_;
   const double grip_max_m_;
   Router router_;
+  std::unique_ptr<TeachSession> teach_;
 
   boost::asio::io_context ioc_;
   boost::asio::strand<boost::asio::io_context::executor_type> hub_;

@@ -15,6 +15,7 @@ struct Waypoint {
   double gripper_opening_m = 0;
   double dwell_s = 0;               // wait at the waypoint
   std::optional<double> speed_m_s;  // empty = the program's default speed
+  std::optional<double> blend_m;    // pass by within this radius; empty = stop at it
 
   bool operator==(const Waypoint&) const = default;
 };

@@ -84,12 +84,84 @@ TEST_F(CommandParser, ReadsTheThreeFormsOfSimHand) {
   EXPECT_EQ(command("sim_hand", {{"release", true}}).error.code, "refused");
 }
 
-TEST_F(CommandParser, AnswersNotYetImplementedCommandsPrecisely) {
-  const auto o = command("jog");
-  EXPECT_EQ(o.error.code, "not_available");
-  EXPECT_EQ(o.error.field, "name");
-  EXPECT_EQ(o.error.message, "not available yet: jog");
-  EXPECT_EQ(command("fly").error.code, "unknown_command");
+TEST_F(CommandParser, TurnsJogIntoAControllerCommand) {
+  const auto o = command("jog", {{"linear", {0.01, 0, -0.02}},
+                                 {"angular", {0, 0.1, 0}},
+                                 {"frame", "platform"},
+                                 {"gripper", -0.01}});
+  ASSERT_TRUE(o.command) << o.error.message;
+  const auto& c = o.command->command;
+  EXPECT_EQ(c.kind, controller::CommandKind::kJog);
+  EXPECT_DOUBLE_EQ(c.vec[2], -0.02);
+  EXPECT_DOUBLE_EQ(c.vec[4], 0.1);
+  EXPECT_DOUBLE_EQ(c.value, -0.01);
+  EXPECT_EQ(c.flags & controller::kJogPlatformFrame, controller::kJogPlatformFrame);
+  EXPECT_EQ(command("jog").command->command.kind, controller::CommandKind::kJog);  // all zero
+}
+
+TEST_F(CommandParser, RefusesBadJogArgumentsNamingTheField) {
+  EXPECT_EQ(command("jog", {{"linear", {0.01, 0}}}).error.field, "args.linear");
+  EXPECT_EQ(command("jog", {{"linear", {5, 0, 0}}}).error.field, "args.linear[0]");
+  EXPECT_EQ(command("jog", {{"angular", {0, "x", 0}}}).error.field, "args.angular[1]");
+  EXPECT_EQ(command("jog", {{"frame", "tool"}}).error.field, "args.frame");
+  EXPECT_EQ(command("jog", {{"gripper", 1.0}}).error.field, "args.gripper");
+  EXPECT_EQ(command("jog", {{"speed", 1.0}}).error.field, "args.speed");
+}
+
+TEST_F(CommandParser, MotionCommandsGoToTheController) {
+  using controller::CommandKind;
+  EXPECT_EQ(command("heartbeat").command->command.kind, CommandKind::kHeartbeat);
+  EXPECT_EQ(command("pause").command->command.kind, CommandKind::kPause);
+  EXPECT_EQ(command("resume").command->command.kind, CommandKind::kResume);
+  EXPECT_EQ(command("stop").command->command.kind, CommandKind::kStopMotion);
+  const auto speed = command("set_speed", {{"scale", 0.5}});
+  ASSERT_TRUE(speed.command);
+  EXPECT_EQ(speed.command->command.kind, CommandKind::kSetSpeed);
+  EXPECT_DOUBLE_EQ(speed.command->command.value, 0.5);
+  EXPECT_EQ(command("set_speed", {{"scale", 1.5}}).error.message, "args.scale must be in [0, 1] ");
+  EXPECT_EQ(command("set_speed").error.field, "args.scale");
+  EXPECT_EQ(command("pause", {{"now", true}}).error.field, "args.now");
+}
+
+TEST_F(CommandParser, TeachCommandsGoToTheTeachSessionWithTypedArguments) {
+  const auto rec = command("record_waypoint", {{"dwell", 0.5}, {"speed", 0.02}});
+  ASSERT_TRUE(rec.command) << rec.error.message;
+  EXPECT_EQ(rec.command->target, ParsedCommand::Target::kTeach);
+  EXPECT_DOUBLE_EQ(*rec.command->teach.dwell_s, 0.5);
+  EXPECT_DOUBLE_EQ(**rec.command->teach.speed_m_s, 0.02);
+  EXPECT_FALSE(rec.command->teach.blend_m);
+  const auto clear = command("update_waypoint", {{"index", 2}, {"speed", nullptr}});
+  ASSERT_TRUE(clear.command) << clear.error.message;
+  EXPECT_EQ(*clear.command->teach.index, 2);
+  ASSERT_TRUE(clear.command->teach.speed_m_s);
+  EXPECT_FALSE(*clear.command->teach.speed_m_s);  // present, null: cleared
+  const auto mv = command("move_waypoint", {{"from", 0}, {"to", 3}});
+  ASSERT_TRUE(mv.command);
+  EXPECT_EQ(*mv.command->teach.from, 0);
+  EXPECT_EQ(*mv.command->teach.to, 3);
+  EXPECT_EQ(command("save_program", {{"name", "pick"}}).command->teach.program_name, "pick");
+  EXPECT_FALSE(command("play").command->teach.from);
+  EXPECT_EQ(*command("play", {{"from", 1}}).command->teach.from, 1);
+  EXPECT_EQ(command("step").command->target, ParsedCommand::Target::kTeach);
+  EXPECT_EQ(command("new_program").command->target, ParsedCommand::Target::kTeach);
+}
+
+TEST_F(CommandParser, RefusesBadTeachArgumentsNamingTheField) {
+  EXPECT_EQ(command("record_waypoint", {{"dwell", -1}}).error.field, "args.dwell");
+  EXPECT_EQ(command("record_waypoint", {{"speed", 0}}).error.field, "args.speed");
+  EXPECT_EQ(command("record_waypoint", {{"blend", 2}}).error.field, "args.blend");
+  EXPECT_EQ(command("update_waypoint", {{"dwell", 1}}).error.field, "args.index");
+  EXPECT_EQ(command("delete_waypoint", {{"index", 1.5}}).error.field, "args.index");
+  EXPECT_EQ(command("delete_waypoint", {{"index", -1}}).error.field, "args.index");
+  EXPECT_EQ(command("move_waypoint", {{"from", 1}}).error.field, "args.to");
+  EXPECT_EQ(command("save_program", {{"name", ""}}).error.field, "args.name");
+  EXPECT_EQ(command("save_program", {{"name", std::string(65, 'x')}}).error.field, "args.name");
+  EXPECT_EQ(command("load_program", {{"name", 3}}).error.field, "args.name");
+  EXPECT_EQ(command("play", {{"from", "first"}}).error.field, "args.from");
+  EXPECT_EQ(command("step", {{"n", 1}}).error.field, "args.n");
+  const auto e = command("delete_waypoint", {{"index", 1.5}}).error;
+  EXPECT_EQ(e.message, "args.index must be an integer in [0, 10000]");
+  EXPECT_EQ(test::message_violation(json::parse(encode_error(e))), "");
 }
 
 TEST_F(CommandParser, TakeControlIsForTheServer) {

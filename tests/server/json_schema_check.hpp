@@ -85,9 +85,10 @@ inline nlohmann::json load_ws_schema(const std::string& name) {
 // The schema matching a server message's type (hello, state, ack, error, event).
 inline std::string message_violation(const nlohmann::json& message) {
   static const nlohmann::json schemas = {
-      {"hello", load_ws_schema("hello")}, {"state", load_ws_schema("state")},
-      {"ack", load_ws_schema("ack")},     {"error", load_ws_schema("error")},
-      {"event", load_ws_schema("event")}, {"command", load_ws_schema("command")}};
+      {"hello", load_ws_schema("hello")},    {"state", load_ws_schema("state")},
+      {"ack", load_ws_schema("ack")},        {"error", load_ws_schema("error")},
+      {"event", load_ws_schema("event")},    {"command", load_ws_schema("command")},
+      {"program", load_ws_schema("program")}};
   if (!message.is_object() || !message.contains("type") || !message["type"].is_string() ||
       !schemas.contains(message["type"].get<std::string>())) {
     return "not a known message: " + message.dump().substr(0, 80);

@@ -197,8 +197,8 @@ TEST(StationServer, AnswersAbuseWithErrorsAndKeepsTheConnection) {
   expect_error("malformed");
   c.send_text(R"({"type":"command","id":9,"name":"fly"})");
   expect_error("unknown_command");
-  c.send_text(R"({"type":"command","id":10,"name":"play"})");
-  expect_error("not_available");
+  c.send_text(R"({"type":"command","id":10,"name":"play","args":{"from":"first"}})");
+  expect_error("invalid");
   const auto ok = c.command(12, "gripper", {{"opening", 0.03}});
   ASSERT_TRUE(ok);
   EXPECT_EQ((*ok)["type"], "ack") << ok->dump();
