@@ -413,6 +413,57 @@ TEST_F(Playback, ACollisionStopsTheRobotWithAFaultNamingTheWaypoint) {
   EXPECT_EQ(controller().runner().state(), RunState::kIdle);
 }
 
+TEST_F(Playback, JogStopsAtTheWorkspaceBoxWithoutAFault) {
+  Command jog;
+  jog.kind = CommandKind::kJog;
+  jog.vec = {0, 0, 0.05, 0, 0, 0};
+  const auto& box = controller().config().workspace;
+  for (int i = 0; i < 40; ++i) {  // 4 s upwards: far more than the box allows
+    ASSERT_EQ(apply(station_, jog).status, CommandStatus::kOk);
+    station_.run_for(0.1);
+  }
+  EXPECT_EQ(state().mode, Mode::kJog);
+  const double z = controller().measured().pose.p.z();
+  EXPECT_LT(z, box.max_m.z() - box.band_m + 1e-3);
+  EXPECT_GT(z, box.max_m.z() - box.band_m - 5e-3);
+  bool limited = false;
+  for (const auto& e : events())
+    limited = limited || e.name_view() == "jog_limit";
+  EXPECT_TRUE(limited);
+  // Jogging back down is allowed at once.
+  jog.vec = {0, 0, -0.02, 0, 0, 0};
+  ASSERT_EQ(apply(station_, jog).status, CommandStatus::kOk);
+  station_.run_for(0.2);
+  EXPECT_LT(controller().measured().pose.p.z(), z - 1e-3);
+}
+
+TEST_F(Playback, JogInThePlatformFrameMovesAlongThePlatformAxes) {
+  // Turn the platform 90 degrees about z, then jog along its own x: the base sees y.
+  Command turn;
+  turn.kind = CommandKind::kJog;
+  turn.vec = {0, 0, 0, 0, 0, 0.3};
+  const double turn_s = (M_PI / 2) / 0.3;
+  for (int i = 0; i * 0.05 < turn_s; ++i) {
+    apply(station_, turn);
+    station_.run_for(0.05);
+  }
+  ASSERT_EQ(simple(CommandKind::kStopMotion), CommandStatus::kOk);
+  station_.run_for(0.5);
+  const Eigen::Matrix3d Q = controller().measured().pose.Q;
+  const Vector3d start = controller().measured().pose.p;
+  Command jog;
+  jog.kind = CommandKind::kJog;
+  jog.flags = krhr::controller::kJogPlatformFrame;
+  jog.vec = {0.02, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 10; ++i) {
+    apply(station_, jog);
+    station_.run_for(0.05);
+  }
+  const Vector3d moved = controller().measured().pose.p - start;
+  ASSERT_GT(moved.norm(), 0.005);
+  EXPECT_GT(moved.normalized().dot(Q.col(0)), 0.99);
+}
+
 TEST_F(Playback, PlaybackAndJogCyclesDoNotAllocate) {
   const PlanResult plan = this->plan();
   ASSERT_TRUE(plan.path);
