@@ -1,0 +1,94 @@
+// Runs one browser scenario against a fresh simulated station:
+//   node tests/browser/run.mjs <scenario> --krhr PATH [--artifacts DIR] [--web DIR] [--docs DIR]
+// Starts `krhr --sim --port 0 --db <fresh file> --duration 120`, drives Debian's chromium with
+// playwright-core, saves screenshots into the artifacts folder. Exit codes: 0 passed, 1 failed,
+// 77 skipped (chromium or node_modules missing outside CI, or a server feature not there yet).
+import { existsSync, mkdirSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromiumPresent, CHROMIUM, launchBrowser, newPage } from './lib/browser.mjs';
+import { checksPassed, Skip } from './lib/check.mjs';
+import { startStation } from './lib/station.mjs';
+
+const SKIP = 77;
+const here = dirname(fileURLToPath(import.meta.url));
+const argv = process.argv.slice(2);
+const scenario = argv[0];
+const opt = (name, fallback = null) => {
+  const i = argv.indexOf(`--${name}`);
+  return i > 0 && i + 1 < argv.length ? argv[i + 1] : fallback;
+};
+const krhr = opt('krhr');
+const artifacts = resolve(opt('artifacts', join(process.cwd(), 'artifacts')));
+const web = opt('web');
+const docs = opt('docs');
+
+function missing(what) {
+  if (process.env.CI) {
+    console.error(`browser test ${scenario}: ${what} — CI must have it (.ci/setup installs it)`);
+    process.exit(1);
+  }
+  console.log(`SKIPPED browser test ${scenario}: ${what} (run .ci/setup)`);
+  process.exit(SKIP);
+}
+
+if (!scenario || !krhr) {
+  console.error('usage: node run.mjs <scenario> --krhr PATH [--artifacts DIR] [--web DIR] [--docs DIR]');
+  process.exit(2);
+}
+const scenarioFile = join(here, 'scenarios', `${scenario}.mjs`);
+if (!existsSync(scenarioFile)) {
+  console.error(`unknown scenario ${scenario}`);
+  process.exit(2);
+}
+if (!chromiumPresent()) missing(`no chromium at ${CHROMIUM}`);
+try {
+  await import('playwright-core');
+} catch {
+  missing('playwright-core is not installed (npm ci at the repository root)');
+}
+const webRoot = web ?? join(here, '..', '..', 'web');
+if (!existsSync(join(webRoot, 'vendor', 'three', 'build', 'three.module.js'))) {
+  missing(`${join(webRoot, 'vendor')} is missing (npm ci at the repository root copies it there)`);
+}
+
+mkdirSync(artifacts, { recursive: true });
+const { run } = await import(scenarioFile);
+let station = null;
+let browser = null;
+let code = 0;
+const started = Date.now();
+try {
+  station = await startStation(krhr, { web });
+  browser = await launchBrowser();
+  console.log(`browser test ${scenario}: station ${station.base}, chromium ${browser.version()}`);
+  await run({
+    station, browser, artifacts, docs,
+    // Starts another station (e.g. on the same port after stopping the first); stopped at the end.
+    restartStation: async (options) => {
+      station = await startStation(krhr, { web, ...options });
+      return station;
+    },
+    newPage: (options) => newPage(browser, options),
+    shot: async (page, name) => {
+      const path = join(artifacts, `${scenario}-${name}.png`);
+      await page.screenshot({ path });
+      console.log(`  --  screenshot ${path}`);
+      return path;
+    },
+  });
+  console.log(`browser test ${scenario}: ${checksPassed()} checks passed in ${((Date.now() - started) / 1000).toFixed(1)} s`);
+} catch (e) {
+  if (e instanceof Skip) {
+    console.log(`SKIPPED browser test ${scenario}: ${e.message}`);
+    code = SKIP;
+  } else {
+    console.error(`browser test ${scenario}: ${e.stack || e.message}`);
+    if (station) console.error(`--- krhr output (last 3000 characters) ---\n${station.output().slice(-3000)}`);
+    code = 1;
+  }
+} finally {
+  await browser?.close().catch(() => {});
+  await station?.stop().catch(() => {});
+}
+process.exit(code);

@@ -1,0 +1,83 @@
+// Review: the session list shows the current (running) session, its plots draw points, moving the
+// cursor moves the 3D replay, a click pins the instant into the URL, a review link opens the same
+// instant, and CSV export of the visible range downloads a file with a header row.
+// Needs the review REST API (GET /api/sessions...); skipped while the station has none.
+import { readFileSync } from 'node:fs';
+import { check, note, sleep, waitFor } from '../lib/check.mjs';
+import { command, goTo, openStation, realProblems, stateOf, waitMode } from '../lib/ui.mjs';
+
+// Pushes the simulated platform around for a while so that the session has motion in it.
+async function makeMotion(page) {
+  await command(page, 'set_mode', { mode: 'guide' });
+  await waitMode(page, 'guide');
+  const home = (await stateOf(page)).pose;
+  for (const [dx, dz] of [[0.03, 0], [0.03, 0.02], [-0.02, 0.02], [0, 0]]) {
+    await command(page, 'sim_hand', { spring_to: { p: [home.p[0] + dx, home.p[1], home.p[2] + dz], quat_wxyz: home.quat_wxyz } });
+    await sleep(700);
+  }
+  await command(page, 'sim_hand', { release: true });
+  await command(page, 'set_mode', { mode: 'hold' });
+  await sleep(500);
+}
+
+export async function run({ station, newPage, shot }) {
+  const { page, problems } = await newPage({ acceptDownloads: true });
+  await openStation(page, station.url, { role: 'operator' });
+  await makeMotion(page);
+  await sleep(600); // the session writer commits about every 100 ms
+
+  const running = (await station.api('GET', '/api/sessions')).json.sessions.find((s) => s.running);
+  check(Boolean(running), 'the station reports a running session', `session ${running?.id}`);
+  await goTo(page, 'review');
+  const row = page.locator(`#page-review tr[data-id="${running.id}"]`);
+  await row.waitFor();
+  check(/running/.test(await row.textContent()), 'the sessions list shows the current session as running');
+
+  await waitFor(() => page.evaluate(() => window.krhr.pages.review.plots.pointCount > 0), 'plotted points', { timeoutMs: 15000 });
+  const points = await page.evaluate(() => window.krhr.pages.review.plots.pointCount);
+  const plots = await page.locator('#page-review .uplot').count();
+  check(plots >= 4 && points > 100, 'the session plots draw points', `${plots} plots, ${points} points`);
+
+  // Hover two instants: the replay platform moves between them.
+  const over = page.locator('#page-review .uplot .u-over').first();
+  const box = await over.boundingBox();
+  const replayAt = async (fx) => {
+    await page.mouse.move(box.x + box.width * fx, box.y + box.height / 2);
+    await sleep(150);
+    return page.evaluate(() => {
+      const r = window.krhr.pages.review;
+      return { p: r.replay.platform.position.toArray(), text: document.querySelector('#page-review [data-ref="instant"]').textContent };
+    });
+  };
+  const positions = [];
+  for (const fx of [0.05, 0.3, 0.45, 0.6, 0.75, 0.95]) positions.push(await replayAt(fx));
+  const spread = Math.max(...positions.map((a) => Math.hypot(a.p[0] - positions[0].p[0], a.p[2] - positions[0].p[2])));
+  check(new Set(positions.map((a) => a.text)).size > 3, 'the cursor instant follows the mouse', positions.map((a) => a.text).join(' | '));
+  check(spread > 0.01, 'moving the cursor moves the 3D replay', `${(spread * 1000).toFixed(1)} mm between instants`);
+
+  // Click pins the instant into the URL; a review link opens that instant.
+  await page.mouse.click(box.x + box.width * 0.6, box.y + box.height / 2);
+  await waitFor(() => /#review\?session=\d+&t=/.test(page.url()), 'the instant in the URL');
+  const link = page.url();
+  const pinned = Number(new URL(link).hash.split('t=')[1]);
+  check(link.includes(`session=${running.id}`), 'the URL names the session and the instant', new URL(link).hash);
+  await shot(page, 'review');
+
+  const { page: second } = await newPage();
+  await second.goto(link);
+  await waitFor(() => second.evaluate(() => window.krhr?.pages.review.pinnedT != null && window.krhr.pages.review.plots.pointCount > 0), 'the review link opened', { timeoutMs: 15000 });
+  const opened = await second.evaluate(() => window.krhr.pages.review.pinnedT);
+  check(Math.abs(opened - pinned) < 1e-3, 'a review link opens the same instant', `t = ${opened.toFixed(3)} s`);
+  await second.context().close();
+
+  // CSV of the visible range: a header row, then numbers.
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#page-review [data-ref="export"]')]);
+  const file = await download.path();
+  const lines = readFileSync(file, 'utf8').split(/\r?\n/).filter(Boolean);
+  check(lines.length > 10, 'CSV export downloads a file', `${download.suggestedFilename()}, ${lines.length} lines`);
+  check(/(^|,)"?t\b/.test(lines[0]) && /p_x/.test(lines[0]), 'the CSV starts with a header row', lines[0].slice(0, 100));
+  check(lines[1].split(',').some((v) => Number.isFinite(Number(v)) && v !== ''), 'the CSV rows hold numbers');
+
+  const real = await realProblems(station, problems, note);
+  check(real.length === 0, 'no console errors', real.join(' | '));
+}

@@ -1,0 +1,117 @@
+// Teach flow: guide the simulated robot by dragging the platform in the 3D view, record three
+// waypoints (button and keyboard shortcut), move to the start hold-to-run, play them: the mode
+// goes to playback and back to hold; the saved program survives a page reload.
+import { check, note, sleep, waitFor } from '../lib/check.mjs';
+import { goTo, openStation, realProblems, stateOf, waitMode } from '../lib/ui.mjs';
+
+const PROGRAM = 'browser-teach';
+const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+
+// Drags the platform by (dx, dy) pixels in the Teach view, then lets go.
+async function dragPlatform(page, dx, dy) {
+  const s = await stateOf(page);
+  const at = await page.evaluate((p) => window.krhr.pages.teach.view.screenPointOf(p), s.pose.p);
+  await page.mouse.move(at.x, at.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k++) {
+    await page.mouse.move(at.x + (dx * k) / 10, at.y + (dy * k) / 10);
+    await sleep(60);
+  }
+  await sleep(1200); // the spring pulls the platform to the target
+  await page.mouse.up();
+  await sleep(400);
+  return (await stateOf(page)).pose.p;
+}
+
+const waypointRows = (page) => page.locator('#page-teach tr[data-index]').count();
+
+export async function run({ station, newPage, shot }) {
+  const { page, problems } = await newPage();
+  await openStation(page, station.url, { role: 'operator' });
+  await goTo(page, 'teach');
+
+  await page.click('#page-teach [data-mode="guide"]');
+  await waitMode(page, 'guide');
+  check(true, 'guide mode from the Teach page');
+
+  const home = (await stateOf(page)).pose.p;
+  const p1 = await dragPlatform(page, 90, 0);
+  check(dist(p1, home) > 0.01, 'dragging the platform in 3D moves the simulated robot', `${(dist(p1, home) * 1000).toFixed(1)} mm`);
+
+  const recorded = await page.evaluate(() => window.krhr.connection.send('record_waypoint', {}).then(
+    (a) => ({ ok: true, a }), (e) => ({ ok: false, code: e.code, message: e.message })));
+  check(recorded.ok, 'record_waypoint acknowledged', recorded.message ?? `index ${recorded.a?.index}`);
+  await waitFor(async () => (await waypointRows(page)) === 1, 'one waypoint listed');
+
+  const p2 = await dragPlatform(page, 0, -80);
+  await page.click('#page-teach [data-ref="record"]');
+  await waitFor(async () => (await waypointRows(page)) === 2, 'two waypoints listed');
+  check(true, 'the Record button adds a waypoint');
+  const p3 = await dragPlatform(page, -110, 40);
+  await page.locator('#page-teach .viewport canvas').focus().catch(() => {});
+  await page.keyboard.press('w');
+  await waitFor(async () => (await waypointRows(page)) === 3, 'three waypoints listed');
+  check(true, 'the W shortcut adds a waypoint');
+  check(dist(p2, p1) > 0.005 && dist(p3, p2) > 0.005, 'the three waypoints differ',
+        [p1, p2, p3].map((p) => p.map((v) => (v * 1000).toFixed(0)).join('/')).join(' ; '));
+  const program = await page.evaluate(() => window.krhr.model.program);
+  check(program?.waypoints?.length === 3, 'the server\'s program holds three waypoints');
+
+  await page.click('#page-teach [data-mode="hold"]');
+  await waitMode(page, 'hold');
+
+  // Move to start: hold the button until the robot is at waypoint 1.
+  const start = program.waypoints[0].p;
+  const toStart = page.locator('#page-teach [data-ref="toStart"]');
+  const box = await toStart.boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  try {
+    await waitFor(async () => {
+      const s = await stateOf(page);
+      return dist(s.pose.p, start) < 0.002 && ['idle', 'finished'].includes(s.playback?.state ?? 'idle');
+    }, 'the robot at the first waypoint', { timeoutMs: 30000, intervalMs: 50 });
+  } finally {
+    await page.mouse.up();
+  }
+  check(true, 'move to start (hold-to-run) brings the robot to waypoint 1');
+  await waitMode(page, 'hold');
+
+  // Play: sample the mode often enough to see playback, then hold again.
+  await page.evaluate(() => {
+    window.__modes = [];
+    window.__modeTimer = setInterval(() => {
+      const m = window.krhr.connection.latestState?.mode;
+      if (m && window.__modes[window.__modes.length - 1] !== m) window.__modes.push(m);
+    }, 10);
+  });
+  await page.click('#page-teach [data-ref="play"]');
+  await waitFor(() => page.evaluate(() => window.__modes.includes('playback')), 'mode playback', { timeoutMs: 5000 });
+  check(true, 'Play: the mode goes to playback');
+  await shot(page, 'teach-playback');
+  await waitFor(() => page.evaluate(() => {
+    const m = window.__modes;
+    return m.lastIndexOf('hold') > m.indexOf('playback') && m.indexOf('playback') >= 0;
+  }), 'mode back to hold', { timeoutMs: 90000, intervalMs: 200 });
+  const modes = await page.evaluate(() => { clearInterval(window.__modeTimer); return window.__modes; });
+  check(!modes.includes('fault'), 'the playback ends in hold, without a fault', modes.join(' -> '));
+  const end = (await stateOf(page)).pose.p;
+  check(dist(end, program.waypoints[2].p) < 0.003, 'the robot ends at the last waypoint', `${(dist(end, program.waypoints[2].p) * 1000).toFixed(2)} mm`);
+
+  // Save, reload: the program is still there.
+  await page.fill('#page-teach [data-ref="name"]', PROGRAM);
+  await page.click('#page-teach [data-ref="save"]');
+  await waitFor(() => page.evaluate((n) => window.krhr.model.program?.name === n && window.krhr.model.program.saved, PROGRAM), 'program saved');
+  check(true, `program "${PROGRAM}" saved`);
+  await shot(page, 'teach');
+  await page.reload();
+  await openStation(page, page.url(), { role: 'operator' });
+  await goTo(page, 'teach');
+  await waitFor(async () => (await waypointRows(page)) === 3, 'three waypoints after the reload');
+  check(true, 'the program survives a page reload (three waypoints listed)');
+  const programs = await station.api('GET', '/api/programs');
+  const list = Array.isArray(programs.json) ? programs.json : programs.json?.programs ?? [];
+  check(list.some((p) => p.name === PROGRAM), 'GET /api/programs lists the saved program');
+  const real = await realProblems(station, problems, note);
+  check(real.length === 0, 'no console errors', real.join(' | '));
+}

@@ -1,0 +1,33 @@
+// REST calls to the station: JSON in and out, the operator token as a Bearer header.
+
+export class RestError extends Error {
+  constructor(status, body) {
+    super(body?.message || `HTTP ${status}`);
+    this.status = status;
+    this.code = body?.error ?? '';
+    this.field = body?.field ?? '';
+  }
+}
+
+let token = '';
+export function setRestToken(t) {
+  token = t;
+}
+
+export async function api(method, path, body = undefined) {
+  const headers = {};
+  if (token) headers.Authorization = `Bearer ${token}`;
+  if (body !== undefined) headers['Content-Type'] = 'application/json';
+  const res = await fetch(path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
+  const text = await res.text();
+  let data = null;
+  try {
+    data = text ? JSON.parse(text) : null;
+  } catch {
+    data = { message: text };
+  }
+  if (!res.ok) throw new RestError(res.status, data);
+  return data;
+}
+
+export const get = (path) => api('GET', path);
