@@ -5,6 +5,7 @@ find_package(Boost 1.74 REQUIRED)
 add_library(krhr_server STATIC
   api/command_parser.cpp
   api/json_depth.cpp
+  api/kinematics_routes.cpp
   api/messages.cpp
   api/metrics.cpp
   api/operator_lease.cpp

@@ -1,15 +1,11 @@
 #include "control/rt/station_task.hpp"
 
-#include "control/kinematics/platform_kinematics.hpp"
-
 #include <algorithm>
+
+#include "control/rt/kinematics_snapshot.hpp"
 
 namespace krhr::rt {
 namespace {
-
-void copy3(const kin::Vector3d& v, Vec3& out) noexcept {
-  out = {v.x(), v.y(), v.z()};
-}
 
 template <std::size_t N>
 void copy9(const kin::Theta& v, std::array<double, N>& out) noexcept {
@@ -154,34 +150,9 @@ void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
   s.enabling = st.enabling;
   s.kinematics_ok = st.kinematics_ok;
   s.simulated = sim_ != nullptr;
-  copy3(k.pose.p, s.p);
-  const Eigen::Vector4d q = kin::quat_wxyz(k.pose.Q);
-  s.quat_wxyz = {q[0], q[1], q[2], q[3]};
-  s.gripper_opening_m = k.gripper.opening_m;
-  s.gripper_offset_m = k.gripper.offset_m;
+  copy_kinematics(k, s);
   s.gripper_command_m = st.gripper_command_m;
-  copy3(k.beta, s.beta);
   s.beta3_target = st.beta3_target;
-  s.platform_inv_cond = k.platform_margin.inv_cond;
-  s.platform_sigma_min = k.platform_margin.sigma_min;
-  s.platform_sigma_max = k.platform_margin.sigma_max;
-  for (std::size_t i = 0; i < 3; ++i) {
-    const kin::LegState& leg = k.legs[i];
-    LegSnapshot& out = s.legs[i];
-    copy3(leg.O, out.O);
-    copy3(leg.E, out.E);
-    copy3(leg.F, out.F);
-    copy3(leg.G, out.G);
-    copy3(leg.r, out.r);
-    out.I1 = leg.margins.I1;
-    out.I2 = leg.margins.I2;
-    out.I3 = leg.margins.I3;
-    out.I = leg.margins.I;
-    out.II = leg.margins.II;
-    out.branch_ok = leg.branch.ok;
-    out.limits_ok = leg.limits_ok;
-    copy3(k.platform_joints[i], s.platform_joints[i]);
-  }
   s.margin_warn = params[controller::ParamId::kMarginWarn];
   s.margin_stop = params[controller::ParamId::kMarginStop];
   s.worst_margin = st.worst_margin;

@@ -97,16 +97,22 @@ json bus_load_json(const rt::StateSnapshot& s) {
   return out;
 }
 
-std::string encode_state_open(const rt::StateSnapshot& s) {
-  json legs_margins = json::array();
-  json legs_bodies = json::array();
+json bodies_json(const rt::StateSnapshot& s) {
+  json legs = json::array();
   json platform_joints = json::array();
   for (std::size_t i = 0; i < 3; ++i) {
     const rt::LegSnapshot& l = s.legs[i];
-    legs_margins.push_back({{"I1", l.I1}, {"I2", l.I2}, {"I3", l.I3}, {"II", l.II}});
-    legs_bodies.push_back(
+    legs.push_back(
         {{"O", vec3(l.O)}, {"E", vec3(l.E)}, {"F", vec3(l.F)}, {"G", vec3(l.G)}, {"r", vec3(l.r)}});
     platform_joints.push_back(vec3(s.platform_joints[i]));
+  }
+  return {{"legs", legs}, {"platform_joints", platform_joints}};
+}
+
+std::string encode_state_open(const rt::StateSnapshot& s) {
+  json legs_margins = json::array();
+  for (const rt::LegSnapshot& l : s.legs) {
+    legs_margins.push_back({{"I1", l.I1}, {"I2", l.I2}, {"I3", l.I3}, {"II", l.II}});
   }
   json state = {
       {"type", "state"},
@@ -126,7 +132,7 @@ std::string encode_state_open(const rt::StateSnapshot& s) {
        {{"theta", array_of(s.theta)},
         {"theta_dot", array_of(s.theta_dot)},
         {"torque", array_of(s.torque_Nm)}}},
-      {"bodies", {{"legs", legs_bodies}, {"platform_joints", platform_joints}}},
+      {"bodies", bodies_json(s)},
       {"timing", timing_json(s.timing)},
       {"drives", drives_json(s)},
       {"bus_load", bus_load_json(s)},

@@ -13,6 +13,7 @@
 #include "control/config/robot_config.hpp"
 #include "control/controller/mode.hpp"
 #include "server/api/command_parser.hpp"
+#include "server/api/kinematics_routes.hpp"
 #include "server/api/messages.hpp"
 #include "server/api/rest_api.hpp"
 #include "server/api/token.hpp"
@@ -85,6 +86,7 @@ StationServer::StationServer(rt::Station& station, ServerConfig config)
     policy_.allowed_hosts.push_back(name + ".local");
   }
   add_rest_routes(router_, *this);
+  add_kinematics_routes(router_, station.geometry());
 }
 
 StationServer::~StationServer() {
@@ -403,8 +405,11 @@ void StationServer::schedule_telemetry() {
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(1.0 / config_.telemetry_hz));
   next_tick_ += period;
-  // After a stall, resume from now instead of bursting to catch up.
-  if (const auto now = Clock::now(); next_tick_ + period < now) next_tick_ = now + period;
+  // A tick that a busy machine's scheduler delayed is made up (the next follow at once, each
+  // with the then latest state), so the rate holds; after a longer stall (more than 50 ms, or
+  // two periods) the ticks resume from now instead of bursting to catch up.
+  const auto catch_up = std::max<Clock::duration>(2 * period, std::chrono::milliseconds(50));
+  if (const auto now = Clock::now(); next_tick_ + catch_up < now) next_tick_ = now + period;
   telemetry_timer_.expires_at(next_tick_);
   telemetry_timer_.async_wait([this](boost::system::error_code ec) {
     if (ec) return;

@@ -1,7 +1,6 @@
 // Review: the session list shows the current (running) session, its plots draw points, moving the
 // cursor moves the 3D replay, a click pins the instant into the URL, a review link opens the same
 // instant, and CSV export of the visible range downloads a file with a header row.
-// Needs the review REST API (GET /api/sessions...); skipped while the station has none.
 import { readFileSync } from 'node:fs';
 import { check, note, sleep, waitFor } from '../lib/check.mjs';
 import { command, goTo, openStation, realProblems, stateOf, waitMode } from '../lib/ui.mjs';
@@ -43,10 +42,14 @@ export async function run({ station, newPage, shot }) {
   const box = await over.boundingBox();
   const replayAt = async (fx) => {
     await page.mouse.move(box.x + box.width * fx, box.y + box.height / 2);
-    await sleep(150);
+    await sleep(400); // the links come from GET /api/kinematics/bodies
     return page.evaluate(() => {
       const r = window.krhr.pages.review;
-      return { p: r.replay.platform.position.toArray(), text: document.querySelector('#page-review [data-ref="instant"]').textContent };
+      return {
+        p: r.replay.platform.position.toArray(),
+        links: r.replay.legs.every((l) => l.group.visible),
+        text: document.querySelector('#page-review [data-ref="instant"]').textContent,
+      };
     });
   };
   const positions = [];
@@ -54,6 +57,7 @@ export async function run({ station, newPage, shot }) {
   const spread = Math.max(...positions.map((a) => Math.hypot(a.p[0] - positions[0].p[0], a.p[2] - positions[0].p[2])));
   check(new Set(positions.map((a) => a.text)).size > 3, 'the cursor instant follows the mouse', positions.map((a) => a.text).join(' | '));
   check(spread > 0.01, 'moving the cursor moves the 3D replay', `${(spread * 1000).toFixed(1)} mm between instants`);
+  check(positions.every((a) => a.links), 'the replay draws every link of the recorded instant');
 
   // Click pins the instant into the URL; a review link opens that instant.
   await page.mouse.click(box.x + box.width * 0.6, box.y + box.height / 2);

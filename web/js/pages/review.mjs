@@ -12,7 +12,7 @@ import { replaceRouteParams } from '../router.mjs';
 import { reportRefusal, toast } from '../toast.mjs';
 import { MODE_COLORS, SessionPlots, columnsByName } from '../widgets/session_plots.mjs';
 
-const FIELDS = 'p,q,gripper,margins,torque,mode';
+const FIELDS = 'p,q,gripper,margins,torque,mode,theta';
 const MAX_POINTS = 2000;
 
 export class ReviewPage {
@@ -60,7 +60,7 @@ export class ReviewPage {
             <div class="stack">
               <div class="card flush viewport small" data-ref="replay">
                 <div class="overlay tl"><div class="glass num" data-ref="instant">–</div></div>
-                <div class="overlay bl"><div class="glass muted" data-ref="replayNote">platform pose and jaws at the cursor (links are not recorded)</div></div></div>
+                <div class="overlay bl"><div class="glass muted" data-ref="replayNote">the robot at the cursor (links recomputed from the recorded joints)</div></div></div>
               <div class="card"><div class="card-head"><h2>At the cursor</h2></div>
                 <div class="readout" data-ref="readout"></div></div>
               <div class="card"><div class="card-head"><h2>Events</h2><span class="right"><span class="muted" data-ref="eventCount"></span>
@@ -199,10 +199,6 @@ export class ReviewPage {
       r.delete.disabled = Boolean(detail.running);
       if (!this.replay) {
         this.replay = new RobotView(r.replay, this.robot ?? {});
-        // No links in the replay: look at the platform from closer.
-        this.replay.camera.position.set(0.42, -0.4, 0.47);
-        this.replay.controls.target.set(0, 0, 0.2);
-        this.replay.controls.update();
       }
       this.#draw();
       if (this.pendingT !== null) this.#applyPendingT();
@@ -328,6 +324,26 @@ export class ReviewPage {
     }
   }
 
+  // Links are not recorded, only the joints: the station computes the bodies of the recorded
+  // theta (GET /api/kinematics/bodies). One request at a time; the latest cursor position wins.
+  #replayLinks(theta) {
+    this.pendingTheta = theta;
+    if (this.linksBusy) return;
+    this.linksBusy = true;
+    const next = () => {
+      const angles = this.pendingTheta;
+      this.pendingTheta = null;
+      get(`/api/kinematics/bodies?theta=${angles.join(',')}`)
+        .then((r) => this.replay?.update(r))
+        .catch(() => {})
+        .finally(() => {
+          if (this.pendingTheta) next();
+          else this.linksBusy = false;
+        });
+    };
+    next();
+  }
+
   #showInstant(t) {
     if (t === null || !this.main || !this.replay) return;
     const i = this.#indexAt(t);
@@ -338,7 +354,12 @@ export class ReviewPage {
     const q = [at('q_w'), at('q_x'), at('q_y'), at('q_z')];
     if (p.some((v) => v == null) || q.some((v) => v == null)) return;
     const gripper = { opening: at('gripper_opening') ?? 0.04, offset: at('gripper_offset') ?? 0 };
-    this.replay.update({ pose: { p, quat_wxyz: q }, gripper });
+    const theta = Array.from({ length: 9 }, (_, j) => at(`theta_${j + 1}`));
+    if (theta.every((v) => v != null)) {
+      this.#replayLinks(theta);
+    } else {
+      this.replay.update({ pose: { p, quat_wxyz: q }, gripper });
+    }
     const mode = this.main.mode[i] ?? '–';
     setText(this.refs.instant, `t ${this.main.t[i].toFixed(3)} s · ${mode}`);
     const [roll, pitch, yaw] = rpyOfQuat(q);
