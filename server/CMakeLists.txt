@@ -11,6 +11,7 @@ add_library(krhr_server STATIC
   api/operator_lease.cpp
   api/rest_api.cpp
   api/router.cpp
+  api/session_routes.cpp
   api/token.cpp
   net/http_session.cpp
   net/listener.cpp
@@ -22,7 +23,7 @@ add_library(krhr_server STATIC
   teach/teach_session.cpp
 )
 target_include_directories(krhr_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(krhr_server PUBLIC krhr_station krhr_config Boost::headers
+target_link_libraries(krhr_server PUBLIC krhr_station krhr_config krhr_store Boost::headers
                                          nlohmann_json::nlohmann_json Threads::Threads
                                   PRIVATE krhr_build_flags)
 

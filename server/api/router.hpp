@@ -5,6 +5,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
 
 namespace krhr::server {
@@ -12,8 +13,22 @@ namespace krhr::server {
 namespace http = boost::beast::http;
 using HttpRequest = http::request<http::string_body>;
 using HttpResponse = http::response<http::string_body>;
+
+// A response whose body is produced while it is sent (chunked transfer encoding; HTTP/1.0:
+// until the connection closes), so a large export never sits in memory whole. `head` holds the
+// status and headers (its body is ignored). The session calls `next` for the first piece after
+// the headers went out and for every further piece once the previous one was written; `next`
+// answers through the callback, later and from any thread. `more` = false ends the body; `ok` =
+// false aborts it (the connection is closed, the client sees a truncated body).
+struct StreamedResponse {
+  using Piece = std::function<void(std::string piece, bool more, bool ok)>;
+  HttpResponse head;
+  std::function<void(Piece)> next;
+};
+
+using AnyResponse = std::variant<HttpResponse, StreamedResponse>;
 // Completes a request; may be called later and from any thread (the session posts it).
-using Reply = std::function<void(HttpResponse)>;
+using Reply = std::function<void(AnyResponse)>;
 // Values of the `{name}` segments of the matched pattern, in order.
 using PathParams = std::vector<std::pair<std::string, std::string>>;
 using Handler = std::function<void(const HttpRequest&, const PathParams&, Reply)>;

@@ -3,6 +3,7 @@
 // SIGINT/SIGTERM arrives, then stops motion, disables the drives and exits 0.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -13,6 +14,7 @@
 #include "control/config/robot_config.hpp"
 #include "control/config/sim_config.hpp"
 #include "control/rt/station.hpp"
+#include "server/api/session_routes.hpp"
 #include "server/app/commands.hpp"
 #include "server/app/config_location.hpp"
 #include "server/app/session_logger.hpp"
@@ -37,6 +39,8 @@ server::ServerConfig server_config_from(const StationOptions& o) {
   c.token = o.token;
   c.web_root = o.web_dir.empty() ? locate_data_path("web") : std::filesystem::path(o.web_dir);
   c.telemetry_hz = o.telemetry_hz;
+  c.allowed_hosts = o.allowed_hosts;
+  c.allowed_origins = o.allowed_origins;
   return c;
 }
 
@@ -56,6 +60,33 @@ rt::StationSettings settings_from(const StationOptions& o, const std::string& co
     s.start_mode = o.start_mode == "hold" ? controller::Mode::kHold : controller::Mode::kDisabled;
   }
   return s;
+}
+
+void apply_retention(SessionLogger& logger, const StationOptions& o) {
+  store::RetentionPolicy policy;
+  policy.max_total_bytes = static_cast<std::uint64_t>(std::llround(o.retention_max_mb * 1048576.0));
+  policy.max_age_days = o.retention_days;
+  const store::RetentionResult r = logger.apply_retention(policy);
+  if (r.deleted_sessions.empty()) return;
+  std::cout << "krhr: retention removed " << r.deleted_sessions.size() << " old session"
+            << (r.deleted_sessions.size() == 1 ? "" : "s") << " (" << r.bytes_before / 1048576
+            << " -> " << r.bytes_after / 1048576 << " MiB in use)\n";
+}
+
+server::SessionApiOptions session_api_options(const rt::Station& station,
+                                              const server::StationServer& web,
+                                              SessionLogger& logger,
+                                              const std::filesystem::path& db_path) {
+  server::SessionApiOptions o;
+  o.db_path = db_path;
+  o.operator_token = web.token();
+  o.running_session = logger.session_id();
+  o.grip_min_m = station.geometry().grip_min;
+  o.grip_max_m = station.geometry().grip_max;
+  o.on_operator_action = [&logger](std::string_view name, std::string_view text) {
+    logger.record_action(name, text, store::Role::kOperator);
+  };
+  return o;
 }
 
 void print_state(const rt::StateSnapshot& s) {
@@ -101,17 +132,28 @@ int run_station(std::span<const std::string_view> args) {
   const std::filesystem::path db_path = options.db_path.empty()
                                             ? store::default_database_path()
                                             : std::filesystem::path(options.db_path);
-  // Built before the loop starts (it reads the initial parameters), started after. Taught
-  // programs are kept in the session database.
-  server::ServerConfig server_config = server_config_from(options);
-  server::StoreProgramRepository programs(db_path);
-  server_config.programs = &programs;
-  server::StationServer web(station, std::move(server_config));
+  // Opening the session closes a crashed predecessor; retention follows, so it never sees an
+  // open session but the new one (which it never deletes).
   SessionLogger logger(db_path, station.channels(),
-                       config::load_robot_config(config_path).raw.dump(), options.log_hz);
+                       config::load_robot_config(config_path).raw.dump(),
+                       station.settings().drives.rate_hz, options.log_hz);
+  apply_retention(logger, options);
   logger.start();
   std::cout << "krhr: session " << logger.session_id() << " recorded in " << db_path.string()
             << "\n";
+
+  // Built before the loop starts (it reads the initial parameters), started after. Lease
+  // changes and operator actions go to the session's events as well as to standard error.
+  server::ServerConfig server_config = server_config_from(options);
+  server::StoreProgramRepository programs(db_path);
+  server_config.programs = &programs;
+  server_config.log = [&logger](std::string_view line) {
+    std::cerr << "krhr: " << line << "\n";
+    logger.record_server_line(line);
+  };
+  server::StationServer web(station, std::move(server_config));
+  server::SessionApi session_api(session_api_options(station, web, logger, db_path));
+  session_api.add_routes(web.router_for_setup());
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -1,5 +1,6 @@
 #include "server/app/station_options.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -45,6 +46,40 @@ std::vector<std::string> split_commas(std::string_view option, std::string_view 
   return out;
 }
 
+// --allow-host: a host name or IP address as the Host header carries it, without the port.
+std::string parse_allowed_host(std::string_view text) {
+  const auto bad = [&](const char* why) {
+    return UsageError("--allow-host '" + std::string(text) + "': " + why);
+  };
+  if (text.empty()) throw bad("needs a host name");
+  if (text.find_first_of("/ \t@?#[]") != std::string_view::npos) {
+    throw bad("give only a host name or IP address, e.g. robot.lab");
+  }
+  if (std::count(text.begin(), text.end(), ':') == 1) throw bad("give the name without the port");
+  return std::string(text);
+}
+
+// --allow-origin: scheme://host[:port], exactly as a browser sends it in the Origin header.
+std::string parse_allowed_origin(std::string_view text) {
+  const auto bad = [&](const char* why) {
+    return UsageError("--allow-origin '" + std::string(text) + "': " + why);
+  };
+  std::string_view origin = text;
+  if (origin.ends_with('/')) origin.remove_suffix(1);  // "http://robot.lab/" means the origin
+  const std::size_t sep = origin.find("://");
+  if (sep == std::string_view::npos || sep == 0) {
+    throw bad("give scheme://host[:port], e.g. http://robot.lab:8080");
+  }
+  const std::string_view scheme = origin.substr(0, sep);
+  if (scheme != "http" && scheme != "https") throw bad("the scheme must be http or https");
+  const std::string_view rest = origin.substr(sep + 3);
+  if (rest.empty()) throw bad("needs a host after the scheme");
+  if (rest.find_first_of("/ \t@?#") != std::string_view::npos) {
+    throw bad("an origin has no path, query or user: scheme://host[:port]");
+  }
+  return std::string(origin);
+}
+
 }  // namespace
 
 std::string_view station_usage() {
@@ -63,10 +98,21 @@ options:
   --bind ADDRESS       address of the HTTP/WebSocket server (default 127.0.0.1)
   --port N             port of the server (default 8080; 0 picks a free port)
   --token TOKEN        operator token (default: $KRHR_TOKEN, else random per launch)
+  --allow-host NAME    also serve requests whose Host header names NAME (without the port),
+                       e.g. robot.lab; others get 421 (repeatable; the bind address, and
+                       localhost when bound to loopback, are always accepted)
+  --allow-origin ORIGIN
+                       also accept WebSocket connections from pages of ORIGIN, e.g.
+                       http://robot.lab:8080; others get 403 (repeatable; the page's own origin
+                       is always accepted)
   --web DIR            folder of the browser UI (default: the installed or source web/)
   --telemetry-hz HZ    state messages per second to each browser (1..500, default 100)
   --db FILE            session database (default: $XDG_DATA_HOME/krhr/krhr.db)
   --log-hz HZ          samples per second written to the database (default 250, 0 = all)
+  --retention-max-mb N keep the session database below N MiB in use: at start, the oldest
+                       ended sessions are deleted whole until it fits (default 2048, 0 = no limit)
+  --retention-days N   at start, delete sessions that ended more than N days ago (default 0 =
+                       keep them); the running session is never deleted
   --allow-non-rt       run real drives even when real-time scheduling is refused
   --rt-priority N      SCHED_FIFO priority of the control thread (1..99, default 80)
   --cpu N              pin the control thread to CPU N
@@ -118,6 +164,10 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
     } else if (arg == "--token") {
       o.token = next();
       if (o.token.empty()) throw UsageError("--token must not be empty");
+    } else if (arg == "--allow-host") {
+      o.allowed_hosts.push_back(parse_allowed_host(next()));
+    } else if (arg == "--allow-origin") {
+      o.allowed_origins.push_back(parse_allowed_origin(next()));
     } else if (arg == "--web") {
       o.web_dir = next();
     } else if (arg == "--telemetry-hz") {
@@ -126,6 +176,10 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
       o.db_path = next();
     } else if (arg == "--log-hz") {
       o.log_hz = parse_number(arg, next(), 0.0, 4000.0);
+    } else if (arg == "--retention-max-mb") {
+      o.retention_max_mb = parse_number(arg, next(), 0.0, 1e9);
+    } else if (arg == "--retention-days") {
+      o.retention_days = parse_number(arg, next(), 0.0, 1e6);
     } else if (arg == "--allow-non-rt") {
       flag();
       o.allow_non_rt = true;

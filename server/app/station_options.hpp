@@ -24,11 +24,16 @@ struct StationOptions {
   double telemetry_hz = 100;           // --telemetry-hz HZ (1..500)
   std::string db_path;                 // --db FILE
   double log_hz = 250;                 // --log-hz HZ (0 = every cycle)
+  double retention_max_mb = 2048;      // --retention-max-mb N (MiB in use; 0 = no limit)
+  double retention_days = 0;           // --retention-days N (by end time; 0 = no limit)
   bool allow_non_rt = false;           // --allow-non-rt
   int rt_priority = 80;                // --rt-priority 1..99
   int cpu = -1;                        // --cpu N
   std::string start_mode;              // --start-mode hold|disabled (default: hold in sim)
   double print_hz = 1;                 // --print-hz HZ: print the pose on stdout (headless)
+  // --allow-host NAME and --allow-origin ORIGIN, each repeatable (server::OriginPolicy)
+  std::vector<std::string> allowed_hosts;
+  std::vector<std::string> allowed_origins;
   bool help = false;
 };
 

@@ -81,9 +81,14 @@ void HttpSession::handle(HttpRequest&& req) {
   }
   const Router::Result route = host_.router().find(req.method(), path);
   if (route.match == Router::Match::kFound) {
-    Reply reply = [self = shared_from_this()](HttpResponse res) {
-      net::post(self->stream_.get_executor(),
-                [self, r = std::move(res)]() mutable { self->write(std::move(r)); });
+    Reply reply = [self = shared_from_this()](AnyResponse res) {
+      net::post(self->stream_.get_executor(), [self, r = std::move(res)]() mutable {
+        if (auto* streamed = std::get_if<StreamedResponse>(&r)) {
+          self->write_streamed(std::move(*streamed));
+        } else {
+          self->write(std::move(std::get<HttpResponse>(r)));
+        }
+      });
     };
     return (*route.handler)(req, route.params, std::move(reply));
   }
@@ -166,6 +171,58 @@ void HttpSession::write(http::response<Body>&& res) {
   http::async_write(stream_, *sp,
                     [self = shared_from_this(), close = sp->need_eof()](
                         beast::error_code ec, std::size_t n) { self->on_write(close, ec, n); });
+}
+
+// The state of a streamed response while it is written: the serializer over a buffer body
+// that points into the current piece.
+struct HttpSession::Stream {
+  http::response<http::buffer_body> res;
+  std::optional<http::response_serializer<http::buffer_body>> serializer;
+  std::function<void(StreamedResponse::Piece)> next;
+  std::string piece;
+};
+
+void HttpSession::write_streamed(StreamedResponse&& res) {
+  auto s = std::make_shared<Stream>();
+  s->res.base() = std::move(res.head.base());
+  s->next = std::move(res.next);
+  s->res.body().data = nullptr;
+  s->res.body().more = true;
+  s->res.erase(http::field::content_length);
+  if (s->res.version() >= 11) {
+    s->res.chunked(true);
+  } else {
+    s->res.keep_alive(false);  // HTTP/1.0: the body ends with the connection
+  }
+  s->serializer.emplace(s->res);
+  response_ = s;
+  stream_.expires_after(kRequestTimeout);
+  http::async_write_header(stream_, *s->serializer,
+                           [self = shared_from_this(), s](beast::error_code ec, std::size_t) {
+                             if (ec) return self->do_close();
+                             self->stream_next(s);
+                           });
+}
+
+void HttpSession::stream_next(const std::shared_ptr<Stream>& s) {
+  s->next([self = shared_from_this(), s](std::string piece, bool more, bool ok) {
+    net::post(self->stream_.get_executor(),
+              [self, s, piece = std::move(piece), more, ok]() mutable {
+                if (!ok) return self->do_close();
+                s->piece = std::move(piece);
+                s->res.body().data = s->piece.empty() ? nullptr : s->piece.data();
+                s->res.body().size = s->piece.size();
+                s->res.body().more = more;
+                self->stream_.expires_after(kRequestTimeout);
+                http::async_write(self->stream_, *s->serializer,
+                                  [self, s](beast::error_code ec, std::size_t) {
+                                    if (ec == http::error::need_buffer) ec = {};  // piece sent
+                                    if (ec) return self->do_close();
+                                    if (!s->serializer->is_done()) return self->stream_next(s);
+                                    self->on_write(s->res.need_eof(), ec, 0);
+                                  });
+              });
+  });
 }
 
 void HttpSession::on_write(bool close, beast::error_code ec, std::size_t) {

@@ -33,6 +33,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void serve_static(const HttpRequest& req);
   template <class Body>
   void write(http::response<Body>&& res);
+  struct Stream;
+  void write_streamed(StreamedResponse&& res);
+  void stream_next(const std::shared_ptr<Stream>& stream);
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
   void do_close();
 

@@ -38,18 +38,83 @@ void check_waypoint(std::size_t index, const Waypoint& w) {
     throw BadRequestError(
         where("speed_m_s must be > 0 m/s or unset, not " + std::to_string(*w.speed_m_s)));
   }
+  if (w.blend_m && !(std::isfinite(*w.blend_m) && *w.blend_m >= 0)) {
+    throw BadRequestError(
+        where("blend_m must be >= 0 m or unset, not " + std::to_string(*w.blend_m)));
+  }
+}
+
+void check_program(std::string_view name, std::span<const Waypoint> waypoints) {
+  check_name(name);
+  for (std::size_t i = 0; i < waypoints.size(); ++i)
+    check_waypoint(i, waypoints[i]);
 }
 
 std::string not_found(std::string_view name) {
   return "program '" + std::string(name) + "' does not exist";
 }
+
+std::string not_found(std::int64_t id) {
+  return "program " + std::to_string(id) + " does not exist";
+}
+
+std::string name_taken(std::string_view name) {
+  return "a program named '" + std::string(name) + "' exists already";
+}
+
+// Replaces the waypoints of program `id` (inside the caller's transaction).
+void write_waypoints(Database& db, std::int64_t id, std::span<const Waypoint> waypoints) {
+  Statement clear(db, "DELETE FROM waypoints WHERE program_id = ?");
+  clear.bind(1, id).run();
+  Statement insert(db,
+                   "INSERT INTO waypoints (program_id, idx, p_x, p_y, p_z, q_w, q_x, q_y, q_z,"
+                   " gripper_opening, dwell_s, speed_m_s, blend_m) VALUES (?, ?, ?, ?, ?, ?, ?,"
+                   " ?, ?, ?, ?, ?, ?)");
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const Waypoint& w = waypoints[i];
+    insert.bind(1, id).bind(2, static_cast<std::int64_t>(i));
+    for (int k = 0; k < 3; ++k)
+      insert.bind(3 + k, w.p_m[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < 4; ++k)
+      insert.bind(6 + k, w.quat_wxyz[static_cast<std::size_t>(k)]);
+    insert.bind(10, w.gripper_opening_m)
+        .bind(11, w.dwell_s)
+        .bind(12, w.speed_m_s)
+        .bind(13, w.blend_m)
+        .run();
+  }
+}
+
+// The program of the row `find` stands on (id, name, created_at, updated_at), with its waypoints.
+Program read_program(Database& db, const Statement& find) {
+  Program program;
+  program.id = find.column_int64(0);
+  program.name = find.column_text(1);
+  program.created_at = find.column_text(2);
+  program.updated_at = find.column_text(3);
+  Statement points(db,
+                   "SELECT p_x, p_y, p_z, q_w, q_x, q_y, q_z, gripper_opening, dwell_s,"
+                   " speed_m_s, blend_m FROM waypoints WHERE program_id = ? ORDER BY idx");
+  points.bind(1, program.id);
+  while (points.step()) {
+    Waypoint& w = program.waypoints.emplace_back();
+    for (int k = 0; k < 3; ++k)
+      w.p_m[static_cast<std::size_t>(k)] = points.column_double(k);
+    for (int k = 0; k < 4; ++k) {
+      w.quat_wxyz[static_cast<std::size_t>(k)] = points.column_double(3 + k);
+    }
+    w.gripper_opening_m = points.column_double(7);
+    w.dwell_s = points.column_double(8);
+    w.speed_m_s = points.column_optional_double(9);
+    w.blend_m = points.column_optional_double(10);
+  }
+  return program;
+}
 }  // namespace
 
 std::int64_t SessionStore::save_program(std::string_view name,
                                         std::span<const Waypoint> waypoints) {
-  check_name(name);
-  for (std::size_t i = 0; i < waypoints.size(); ++i)
-    check_waypoint(i, waypoints[i]);
+  check_program(name, waypoints);
   const std::string now = now_text();
   Transaction transaction(db_);
   Statement upsert(db_,
@@ -63,49 +128,50 @@ std::int64_t SessionStore::save_program(std::string_view name,
   }
   const std::int64_t id = upsert.column_int64(0);
   upsert.run();
-  Statement clear(db_, "DELETE FROM waypoints WHERE program_id = ?");
-  clear.bind(1, id).run();
-  Statement insert(db_,
-                   "INSERT INTO waypoints (program_id, idx, p_x, p_y, p_z, q_w, q_x, q_y, q_z,"
-                   " gripper_opening, dwell_s, speed_m_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?,"
-                   " ?, ?)");
-  for (std::size_t i = 0; i < waypoints.size(); ++i) {
-    const Waypoint& w = waypoints[i];
-    insert.bind(1, id).bind(2, static_cast<std::int64_t>(i));
-    for (int k = 0; k < 3; ++k)
-      insert.bind(3 + k, w.p_m[static_cast<std::size_t>(k)]);
-    for (int k = 0; k < 4; ++k)
-      insert.bind(6 + k, w.quat_wxyz[static_cast<std::size_t>(k)]);
-    insert.bind(10, w.gripper_opening_m).bind(11, w.dwell_s).bind(12, w.speed_m_s).run();
-  }
+  write_waypoints(db_, id, waypoints);
   transaction.commit();
   return id;
+}
+
+std::int64_t SessionStore::create_program(std::string_view name,
+                                          std::span<const Waypoint> waypoints) {
+  check_program(name, waypoints);
+  const std::string now = now_text();
+  Transaction transaction(db_);
+  Statement find(db_, "SELECT 1 FROM programs WHERE name = ?");
+  if (find.bind(1, name).step()) throw ConflictError(name_taken(name));
+  Statement insert(db_, "INSERT INTO programs (name, created_at, updated_at) VALUES (?, ?, ?)");
+  insert.bind(1, name).bind(2, now).bind(3, now).run();
+  const std::int64_t id = db_.last_insert_rowid();
+  write_waypoints(db_, id, waypoints);
+  transaction.commit();
+  return id;
+}
+
+void SessionStore::update_program(std::int64_t id, std::string_view name,
+                                  std::span<const Waypoint> waypoints) {
+  check_program(name, waypoints);
+  Transaction transaction(db_);
+  Statement find(db_, "SELECT 1 FROM programs WHERE id = ?");
+  if (!find.bind(1, id).step()) throw NotFoundError(not_found(id));
+  Statement other(db_, "SELECT 1 FROM programs WHERE name = ? AND id <> ?");
+  if (other.bind(1, name).bind(2, id).step()) throw ConflictError(name_taken(name));
+  Statement update(db_, "UPDATE programs SET name = ?, updated_at = ? WHERE id = ?");
+  update.bind(1, name).bind(2, now_text()).bind(3, id).run();
+  write_waypoints(db_, id, waypoints);
+  transaction.commit();
 }
 
 Program SessionStore::load_program(std::string_view name) {
   Statement find(db_, "SELECT id, name, created_at, updated_at FROM programs WHERE name = ?");
   if (!find.bind(1, name).step()) throw NotFoundError(not_found(name));
-  Program program;
-  program.id = find.column_int64(0);
-  program.name = find.column_text(1);
-  program.created_at = find.column_text(2);
-  program.updated_at = find.column_text(3);
-  Statement points(db_,
-                   "SELECT p_x, p_y, p_z, q_w, q_x, q_y, q_z, gripper_opening, dwell_s,"
-                   " speed_m_s FROM waypoints WHERE program_id = ? ORDER BY idx");
-  points.bind(1, program.id);
-  while (points.step()) {
-    Waypoint& w = program.waypoints.emplace_back();
-    for (int k = 0; k < 3; ++k)
-      w.p_m[static_cast<std::size_t>(k)] = points.column_double(k);
-    for (int k = 0; k < 4; ++k) {
-      w.quat_wxyz[static_cast<std::size_t>(k)] = points.column_double(3 + k);
-    }
-    w.gripper_opening_m = points.column_double(7);
-    w.dwell_s = points.column_double(8);
-    w.speed_m_s = points.column_optional_double(9);
-  }
-  return program;
+  return read_program(db_, find);
+}
+
+Program SessionStore::load_program_by_id(std::int64_t id) {
+  Statement find(db_, "SELECT id, name, created_at, updated_at FROM programs WHERE id = ?");
+  if (!find.bind(1, id).step()) throw NotFoundError(not_found(id));
+  return read_program(db_, find);
 }
 
 std::vector<ProgramSummary> SessionStore::list_programs() {
@@ -125,6 +191,12 @@ void SessionStore::delete_program(std::string_view name) {
   Statement remove(db_, "DELETE FROM programs WHERE name = ?");
   remove.bind(1, name).run();
   if (db_.changes() == 0) throw NotFoundError(not_found(name));
+}
+
+void SessionStore::delete_program_by_id(std::int64_t id) {
+  Statement remove(db_, "DELETE FROM programs WHERE id = ?");
+  remove.bind(1, id).run();
+  if (db_.changes() == 0) throw NotFoundError(not_found(id));
 }
 
 void SessionStore::rename_program(std::string_view from, std::string_view to) {

@@ -51,6 +51,29 @@ Statement range_query(Database& db, const std::vector<const FieldColumn*>& colum
   sql.append(" FROM samples WHERE session_id = ? AND t >= ? AND t <= ? ORDER BY t, rowid");
   return Statement(db, sql);
 }
+
+void append_csv_header(const std::vector<const FieldColumn*>& columns, std::string& out) {
+  out.append(column_label(kTimeColumn));
+  for (const FieldColumn* c : columns)
+    out.append(",").append(column_label(*c));
+  out.append("\n");
+}
+
+// One CSV line of the row `rows` stands on: t in column `first`, then `columns`.
+void append_csv_row(const Statement& rows, int first,
+                    const std::vector<const FieldColumn*>& columns, std::string& out) {
+  char number[32];
+  for (int c = 0; c <= static_cast<int>(columns.size()); ++c) {
+    if (c > 0) out.push_back(',');
+    if (c > 0 && is_text(columns[static_cast<std::size_t>(c) - 1])) {
+      out.append(rows.column_text(first + c));
+    } else if (!rows.column_is_null(first + c)) {  // a NaN logged as NULL stays an empty field
+      const int n = std::snprintf(number, sizeof number, "%.17g", rows.column_double(first + c));
+      out.append(number, static_cast<std::size_t>(n));
+    }
+  }
+  out.push_back('\n');
+}
 }  // namespace
 
 SampleSeries SessionStore::samples(std::int64_t id, double from_t, double to_t,
@@ -123,29 +146,62 @@ void SessionStore::export_csv(std::int64_t id, double from_t, double to_t,
   const auto columns = selected_columns(fields);
   require_session(id);
 
-  std::string text = column_label(kTimeColumn);
-  for (const FieldColumn* c : columns)
-    text.append(",").append(column_label(*c));
-  text.append("\n");
+  std::string text;
+  append_csv_header(columns, text);
   line(text);
 
   Statement rows = range_query(db_, columns);
   rows.bind(1, id).bind(2, from_t).bind(3, to_t);
-  char number[32];
   while (rows.step()) {
     text.clear();
-    for (int c = 0; c <= static_cast<int>(columns.size()); ++c) {
-      if (c > 0) text.push_back(',');
-      if (c > 0 && is_text(columns[static_cast<std::size_t>(c) - 1])) {
-        text.append(rows.column_text(c));
-      } else if (!rows.column_is_null(c)) {  // a NaN logged as NULL stays an empty field
-        std::snprintf(number, sizeof number, "%.17g", rows.column_double(c));
-        text.append(number);
-      }
-    }
-    text.push_back('\n');
+    append_csv_row(rows, 0, columns, text);
     line(text);
   }
+}
+
+bool SessionStore::export_csv_chunk(std::int64_t id, double from_t, double to_t,
+                                    std::span<const std::string> fields, CsvExportCursor& cursor,
+                                    std::string& out, std::size_t max_bytes) {
+  if (cursor.finished) return false;
+  const auto columns = selected_columns(fields);
+  if (!cursor.header_written) {
+    check_range(from_t, to_t);
+    require_session(id);
+    append_csv_header(columns, out);
+    cursor.header_written = true;
+    return true;  // the header alone first: errors above come before any byte is sent
+  }
+  // Short queries from the cursor on, so that no read transaction stays open between chunks.
+  constexpr int kRowsPerQuery = 512;
+  std::string sql = "SELECT rowid, t";
+  for (const FieldColumn* c : columns)
+    sql.append(", ").append(c->name);
+  sql.append(" FROM samples WHERE session_id = ? AND t >= ? AND t <= ?");
+  const std::string first_sql = sql + " ORDER BY t, rowid LIMIT ?";
+  const std::string next_sql = sql + " AND (t, rowid) > (?, ?) ORDER BY t, rowid LIMIT ?";
+  const std::size_t start = out.size();
+  while (out.size() - start < max_bytes) {
+    Statement rows(db_, cursor.has_position ? next_sql : first_sql);
+    rows.bind(1, id).bind(2, from_t).bind(3, to_t);
+    if (cursor.has_position) {
+      rows.bind(4, cursor.last_t).bind(5, cursor.last_rowid).bind(6, kRowsPerQuery);
+    } else {
+      rows.bind(4, kRowsPerQuery);
+    }
+    int n = 0;
+    while (rows.step()) {
+      ++n;
+      cursor.last_rowid = rows.column_int64(0);
+      cursor.last_t = rows.column_double(1);
+      cursor.has_position = true;
+      append_csv_row(rows, 1, columns, out);
+    }
+    if (n < kRowsPerQuery) {
+      cursor.finished = true;
+      return false;
+    }
+  }
+  return true;
 }
 
 void SessionStore::export_csv(std::int64_t id, double from_t, double to_t,

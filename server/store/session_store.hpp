@@ -22,6 +22,15 @@
 
 namespace krhr::store {
 
+// Where a chunked CSV export stands (SessionStore::export_csv_chunk()). Starts empty.
+struct CsvExportCursor {
+  bool header_written = false;
+  bool finished = false;
+  bool has_position = false;  // a row was written: the next one comes after (last_t, last_rowid)
+  double last_t = 0;
+  std::int64_t last_rowid = 0;
+};
+
 // The session store: sessions and their recorded data, programs, retention, the review
 // queries and the CSV export, over one SQLite connection (the samples themselves are written by
 // a SessionWriter on its own connection). Opening migrates the schema (see migrate()).
@@ -79,13 +88,29 @@ class SessionStore {
                   const std::function<void(std::string_view line)>& line);
   void export_csv(std::int64_t id, double from_t, double to_t, std::span<const std::string> fields,
                   std::ostream& out);
+  // The same export in pieces, for streaming it while others use the connection: appends the
+  // next part to `out` and returns whether more follows. The first call checks the request
+  // (BadRequestError, NotFoundError) and appends only the header; every later call appends
+  // whole rows until it appended at least max_bytes or the rows end, in short queries of its
+  // own, so no read transaction stays open between calls. Rows committed meanwhile after the
+  // cursor are included.
+  bool export_csv_chunk(std::int64_t id, double from_t, double to_t,
+                        std::span<const std::string> fields, CsvExportCursor& cursor,
+                        std::string& out, std::size_t max_bytes);
 
   // --- programs (program_store.cpp) ---
   // Creates the program or replaces its waypoints, atomically. Returns its id.
   std::int64_t save_program(std::string_view name, std::span<const Waypoint> waypoints);
+  // A new program; ConflictError if the name is taken. Returns its id.
+  std::int64_t create_program(std::string_view name, std::span<const Waypoint> waypoints);
+  // Replaces the name and the waypoints of program `id`, atomically (NotFoundError;
+  // ConflictError if another program has that name).
+  void update_program(std::int64_t id, std::string_view name, std::span<const Waypoint> waypoints);
   [[nodiscard]] Program load_program(std::string_view name);
+  [[nodiscard]] Program load_program_by_id(std::int64_t id);
   [[nodiscard]] std::vector<ProgramSummary> list_programs();
   void delete_program(std::string_view name);
+  void delete_program_by_id(std::int64_t id);
   void rename_program(std::string_view from, std::string_view to);
 
  private:

@@ -29,8 +29,12 @@ const WriterOptions& checked(const WriterOptions& options) {
   return options;
 }
 
+// Who did what the control thread reports. A parameter only changes by a command, and only
+// the operator's commands (WebSocket lease or REST bearer token) reach the controller.
 Role role_of(rt::EventKind kind) {
-  return kind == rt::EventKind::kOperatorAction ? Role::kOperator : Role::kSystem;
+  return kind == rt::EventKind::kOperatorAction || kind == rt::EventKind::kParamChange
+             ? Role::kOperator
+             : Role::kSystem;
 }
 
 PendingEvent data_gap(double t_s, std::string_view ring, std::uint64_t lost) {
@@ -152,6 +156,12 @@ void SessionWriter::collect() {
   rt::Event event;
   for (std::size_t i = 0; i < event_ring_.capacity() && event_ring_.pop(event); ++i) {
     batch_.events.push_back({event, role_of(event.kind)});
+    // A parameter change is also a row of `param_changes` (name, old, new, unit, who).
+    if (event.kind == rt::EventKind::kParamChange) {
+      batch_.param_changes.push_back({event.t_s, std::string(event.name_view()), event.old_value,
+                                      event.new_value, std::string(event.text_view()),
+                                      role_of(event.kind)});
+    }
     // Samples are drained before events, so the window already reaches past the fault.
     if (event.kind == rt::EventKind::kFault)
       batch_.black_boxes.push_back(black_box_window_.cut(event));

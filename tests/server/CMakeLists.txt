@@ -4,3 +4,8 @@ foreach(name command_parser_test operator_lease_test token_test router_test orig
              telemetry_load_test teach_test kinematics_routes_test)
   krhr_add_gtest(NAME ${name} SOURCES ${name}.cpp LIBS krhr_server)
 endforeach()
+krhr_add_gtest(NAME session_api_test SOURCES session_api_test.cpp LIBS krhr_server)
+# The krhr binary as a child process recording sessions (5 s run, kill -9, retention).
+krhr_add_gtest(NAME station_recording_test SOURCES station_recording_test.cpp LIBS krhr_server)
+target_compile_definitions(station_recording_test PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
+add_dependencies(station_recording_test krhr)

@@ -129,5 +129,75 @@ TEST_F(CsvExportTest, BadRequestsAreRefusedBeforeAnythingIsWritten) {
   EXPECT_TRUE(out.str().empty());
 }
 
+// The whole export through export_csv_chunk(), the way the REST API streams it.
+std::vector<std::string> chunked_pieces(SessionStore& store, std::int64_t id, double from_t,
+                                        double to_t, const std::vector<std::string>& fields,
+                                        std::size_t max_bytes) {
+  std::vector<std::string> pieces;
+  CsvExportCursor cursor;
+  bool more = true;
+  while (more) {
+    std::string piece;
+    more = store.export_csv_chunk(id, from_t, to_t, fields, cursor, piece, max_bytes);
+    pieces.push_back(std::move(piece));
+  }
+  return pieces;
+}
+
+std::string joined(const std::vector<std::string>& pieces) {
+  std::string text;
+  for (const auto& p : pieces)
+    text += p;
+  return text;
+}
+
+TEST_F(CsvExportTest, AChunkedExportIsTheSameTextInPiecesOfWholeLines) {
+  auto samples = test::synthetic_samples(3000, 1000);
+  samples[17].p_m[0] = std::numeric_limits<double>::quiet_NaN();
+  samples[2000].t_s = samples[1999].t_s;  // equal times: the cursor must not skip or repeat
+  test::write_session_data(store_.path(), id_, samples);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const std::vector<std::string>& fields :
+       {std::vector<std::string>{}, std::vector<std::string>{"mode", "p"}}) {
+    const auto pieces = chunked_pieces(store_, id_, -inf, inf, fields, 8 * 1024);
+    EXPECT_GE(pieces.size(), 1u + 3000 / 512) << "the header, then at least a query per piece";
+    EXPECT_EQ(pieces.front().find('\n'), pieces.front().size() - 1) << "the header comes alone";
+    for (const auto& piece : pieces) {
+      if (!piece.empty()) {
+        EXPECT_EQ(piece.back(), '\n');
+      }
+    }
+    EXPECT_EQ(joined(pieces), export_text(-inf, inf, fields));
+  }
+  EXPECT_EQ(joined(chunked_pieces(store_, id_, 0.5, 1.5, {"theta"}, 1)),
+            export_text(0.5, 1.5, {"theta"}));
+}
+
+TEST_F(CsvExportTest, AChunkedExportChecksTheRequestBeforeItsFirstPiece) {
+  CsvExportCursor cursor;
+  std::string out;
+  EXPECT_THROW(store_.export_csv_chunk(id_ + 1, 0, 1, {}, cursor, out, 1024), NotFoundError);
+  EXPECT_THROW(store_.export_csv_chunk(id_, 2, 1, {}, cursor, out, 1024), BadRequestError);
+  const std::vector<std::string> bogus{"bogus"};
+  EXPECT_THROW(store_.export_csv_chunk(id_, 0, 1, bogus, cursor, out, 1024), BadRequestError);
+  EXPECT_TRUE(out.empty());
+  EXPECT_FALSE(cursor.header_written);
+}
+
+TEST_F(CsvExportTest, RowsCommittedWhileAChunkedExportRunsAreIncluded) {
+  test::write_session_data(store_.path(), id_, test::synthetic_samples(1000, 1000));
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::string> p{"p"};
+  CsvExportCursor cursor;
+  std::string text;
+  ASSERT_TRUE(store_.export_csv_chunk(id_, -inf, inf, p, cursor, text, 4096));  // header
+  ASSERT_TRUE(store_.export_csv_chunk(id_, -inf, inf, p, cursor, text, 4096));
+  test::write_session_data(store_.path(), id_, test::synthetic_samples(500, 1000, 1000));
+  while (store_.export_csv_chunk(id_, -inf, inf, p, cursor, text, 4096)) {
+  }
+  EXPECT_EQ(text, export_text(-inf, inf, {"p"}));
+  EXPECT_EQ(lines_of(text).size(), 1u + 1500);
+}
+
 }  // namespace
 }  // namespace krhr::store

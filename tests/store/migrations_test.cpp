@@ -98,10 +98,31 @@ TEST(Migrations, TheVersionBeforeTheLatestIsUpgraded) {
     Database db(file);
     ASSERT_EQ(migrate(db, builtin_migrations().first(static_cast<std::size_t>(previous))),
               previous);
+    // Version 3 had programs without blend radii.
+    ASSERT_EQ(previous, 3) << "update this test's data for the migration before the latest";
+    db.exec(
+        "INSERT INTO programs (id, name, created_at, updated_at) VALUES (4, 'taught',"
+        " '2024-01-01T00:00:00.000Z', '2024-01-01T00:00:00.000Z');"
+        "INSERT INTO waypoints (program_id, idx, p_x, p_y, p_z, q_w, q_x, q_y, q_z,"
+        " gripper_opening, dwell_s, speed_m_s) VALUES (4, 0, 0.01, 0.02, 0.3, 1, 0, 0, 0, 0.03,"
+        " 0.5, 0.05), (4, 1, 0.04, 0.02, 0.3, 1, 0, 0, 0, 0.02, 0, NULL)");
   }
   SessionStore store(file);
   EXPECT_EQ(store.database().query_int("PRAGMA user_version"), supported_schema_version());
   EXPECT_EQ(store.database().query_int("SELECT COUNT(*) FROM pragma_foreign_key_check"), 0);
+  const Program old = store.load_program("taught");
+  ASSERT_EQ(old.waypoints.size(), 2u);
+  EXPECT_EQ(old.waypoints[0].p_m[1], 0.02);
+  EXPECT_EQ(old.waypoints[0].speed_m_s, 0.05);
+  EXPECT_EQ(old.waypoints[1].speed_m_s, std::nullopt);
+  EXPECT_EQ(old.waypoints[0].blend_m, std::nullopt) << "upgraded waypoints stop at their pose";
+  EXPECT_EQ(old.waypoints[1].blend_m, std::nullopt);
+  Program blended = old;
+  blended.waypoints[1].blend_m = 0.01;
+  store.save_program("taught", blended.waypoints);
+  EXPECT_EQ(store.load_program("taught").waypoints[1].blend_m, 0.01);
+  EXPECT_THROW(store.database().exec("UPDATE waypoints SET blend_m = -1"), StoreError)
+      << "the CHECK of the new column holds";
 }
 
 TEST(Migrations, ADatabaseFromANewerKrhrIsRefusedWithFileAndVersions) {

@@ -107,5 +107,45 @@ TEST_F(ProgramStoreTest, AnEmptyNameIsRefused) {
   EXPECT_THROW(store_.save_program("", square(0.1)), BadRequestError);
 }
 
+TEST_F(ProgramStoreTest, ABlendRadiusIsStoredAndUnsetMeansStop) {
+  auto points = square(0.1);
+  points[1].blend_m = 0.02;
+  points[2].blend_m = 0.0;
+  store_.save_program("blended", points);
+  const Program program = store_.load_program("blended");
+  ASSERT_EQ(program.waypoints.size(), 4u);
+  EXPECT_EQ(program.waypoints[0].blend_m, std::nullopt);
+  EXPECT_EQ(program.waypoints[1].blend_m, 0.02);
+  EXPECT_EQ(program.waypoints[2].blend_m, 0.0);
+  EXPECT_EQ(program.waypoints, points);
+  points[3].blend_m = -0.01;
+  EXPECT_THROW(store_.save_program("negative", points), BadRequestError);
+  EXPECT_THROW(store_.load_program("negative"), NotFoundError);
+}
+
+TEST_F(ProgramStoreTest, ProgramsByIdCreateUpdateAndDelete) {
+  const std::int64_t id = store_.create_program("first", square(0.1));
+  EXPECT_THROW(store_.create_program("first", square(0.2)), ConflictError);
+  EXPECT_EQ(store_.load_program_by_id(id).waypoints, square(0.1));
+  const std::int64_t other = store_.create_program("second", {});
+  EXPECT_NE(other, id);
+
+  store_.update_program(id, "renamed", square(0.3));
+  const Program updated = store_.load_program_by_id(id);
+  EXPECT_EQ(updated.name, "renamed");
+  EXPECT_EQ(updated.waypoints, square(0.3));
+  EXPECT_THROW(store_.load_program("first"), NotFoundError);
+  EXPECT_THROW(store_.update_program(id, "second", {}), ConflictError);
+  EXPECT_EQ(store_.load_program_by_id(id).waypoints, square(0.3))
+      << "a refused update changes nothing";
+  EXPECT_THROW(store_.update_program(999, "x", {}), NotFoundError);
+
+  store_.delete_program_by_id(id);
+  EXPECT_THROW(store_.load_program_by_id(id), NotFoundError);
+  EXPECT_THROW(store_.delete_program_by_id(id), NotFoundError);
+  EXPECT_EQ(store_.list_programs().size(), 1u);
+  EXPECT_EQ(store_.database().query_int("SELECT COUNT(*) FROM waypoints"), 0);
+}
+
 }  // namespace
 }  // namespace krhr::store

@@ -129,6 +129,34 @@ TEST_F(SessionWriterTest, EventsAndParameterChangesAreStoredWithWhoDidThem) {
   EXPECT_EQ(changes[0].role, "operator");
 }
 
+TEST_F(SessionWriterTest, AParameterChangeEventIsAlsoAParamChangesRowByTheOperator) {
+  SessionWriter writer(store_.path(), id_, samples_, events_);
+  rt::Event change;
+  change.t_s = 2.5;
+  change.kind = rt::EventKind::kParamChange;
+  change.set_name("torque_limit");
+  change.set_text("N m");
+  change.old_value = 1.0;
+  change.new_value = 0.8;
+  ASSERT_TRUE(events_.push(change));
+  writer.stop();
+
+  const auto events = store_.events(id_);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, "param_change");
+  EXPECT_EQ(events[0].role, "operator") << "only operator commands change parameters";
+  EXPECT_EQ(events[0].old_value, 1.0);
+  EXPECT_EQ(events[0].new_value, 0.8);
+  const auto changes = store_.param_changes(id_);
+  ASSERT_EQ(changes.size(), 1u);
+  EXPECT_EQ(changes[0].t_s, 2.5);
+  EXPECT_EQ(changes[0].name, "torque_limit");
+  EXPECT_EQ(changes[0].old_value, 1.0);
+  EXPECT_EQ(changes[0].new_value, 0.8);
+  EXPECT_EQ(changes[0].unit, "N m");
+  EXPECT_EQ(changes[0].role, "operator");
+}
+
 TEST_F(SessionWriterTest, RingOverflowIsRecordedAsADataGapWithTheCount) {
   rt::SpscRing<rt::Sample> small(100);
   SessionWriter writer(store_.path(), id_, small, events_, {.log_hz = 0});
