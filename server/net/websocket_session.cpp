@@ -1,6 +1,7 @@
 #include "server/net/websocket_session.hpp"
 
 #include <array>
+#include <charconv>
 
 #include "server/api/command_parser.hpp"
 #include "server/api/messages.hpp"
@@ -34,6 +35,11 @@ void WebSocketSession::run(HttpRequest req) {
   }));
   ws_.read_message_max(kHardMessageLimit);
   ws_.auto_fragment(false);
+  // Pongs arrive while a read is pending (one always is). The stream is a member: `this` lives
+  // as long as any of its operations.
+  ws_.control_callback([this](websocket::frame_type kind, beast::string_view payload) {
+    on_control(kind, payload);
+  });
   auto self = shared_from_this();
   auto request = std::make_shared<HttpRequest>(std::move(req));
   ws_.async_accept(*request, [self, request](beast::error_code ec) { self->on_accept(ec); });
@@ -141,6 +147,26 @@ void WebSocketSession::enqueue(std::shared_ptr<const std::string> message) {
   do_write();
 }
 
+void WebSocketSession::on_control(websocket::frame_type kind, beast::string_view payload) {
+  if (kind != websocket::frame_type::pong) return;
+  // Our pings carry the number of states written before them. Anything else (an empty
+  // keep-alive pong, an unsolicited one, a number we never sent) confirms nothing.
+  std::uint64_t n = 0;
+  const char* end = payload.data() + payload.size();
+  const auto [ptr, ec] = std::from_chars(payload.data(), end, n);
+  if (payload.empty() || ec != std::errc() || ptr != end) return;
+  if (n <= states_confirmed_ || n > states_pinged_) return;
+  states_confirmed_ = n;
+  // Inside the read operation: start the write (a waiting state) from a fresh handler.
+  if (state_slot_) net::post(ws_.get_executor(), [self = shared_from_this()] { self->do_write(); });
+}
+
+bool WebSocketSession::ping_due() const noexcept {
+  if (states_written_ == states_pinged_) return false;  // the latest ping covers every state
+  return states_written_ - states_pinged_ >= kPingEveryStates ||
+         states_written_ - states_confirmed_ >= kStateWindow;
+}
+
 void WebSocketSession::do_write() {
   if (!open_ || writing_ || closing_ || closed_) return;
   auto self = shared_from_this();
@@ -151,13 +177,24 @@ void WebSocketSession::do_write() {
     queue_.pop_front();
     writing_ = true;
     ws_.async_write(net::buffer(*writing_message_), std::move(done));
-  } else if (state_slot_) {
+  } else if (ping_due()) {
+    // Behind every state written so far: its pong proves the client has read them all.
+    states_pinged_ = states_written_;
+    std::array<char, 24> digits{};
+    const auto r = std::to_chars(digits.data(), digits.data() + digits.size(), states_pinged_);
+    // (const char*: with a char* the overload taking a string-like and a position would win)
+    const char* first = digits.data();
+    ping_payload_.assign(first, static_cast<std::size_t>(r.ptr - first));
+    writing_ = true;
+    ws_.async_ping(ping_payload_, [self](beast::error_code ec) { self->on_write(ec, 0); });
+  } else if (state_slot_ && states_written_ - states_confirmed_ < kStateWindow) {
     writing_state_ = std::move(state_slot_);
     state_slot_.reset();
     writing_suffix_ = state_suffix(dropped_.load());
     writing_ = true;
     const std::array<net::const_buffer, 2> buffers{net::buffer(*writing_state_),
                                                    net::buffer(writing_suffix_)};
+    ++states_written_;
     states_sent_.fetch_add(1);
     ws_.async_write(buffers, std::move(done));
   }

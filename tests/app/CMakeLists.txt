@@ -5,3 +5,11 @@ foreach(name kin_command_test workspace_command_test)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   add_dependencies(${name} krhr)
 endforeach()
+
+# `krhr [serve]` as a child process, with real HTTP and WebSocket clients (Beast, header-only).
+find_package(Boost 1.74 REQUIRED)
+krhr_add_gtest(NAME station_command_test SOURCES station_command_test.cpp
+               LIBS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+target_compile_definitions(station_command_test PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
+target_include_directories(station_command_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(station_command_test krhr)

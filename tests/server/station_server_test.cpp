@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <random>
@@ -18,6 +19,34 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
+// Control-loop timing at one moment, to show that what a client does leaves the loop alone.
+struct LoopProbe {
+  explicit LoopProbe(LiveStation& live)
+      : live_(live), start_(live.station.channels().state.load().timing) {}
+  // Overruns since construction, as a fraction of the cycles run meanwhile.
+  [[nodiscard]] double overrun_share() const {
+    const auto now = live_.station.channels().state.load().timing;
+    const auto cycles = now.cycles - start_.cycles;
+    return cycles == 0
+               ? 1.0
+               : static_cast<double>(now.overruns - start_.overruns) / static_cast<double>(cycles);
+  }
+  [[nodiscard]] std::uint64_t cycles() const {
+    return live_.station.channels().state.load().timing.cycles - start_.cycles;
+  }
+
+ private:
+  LiveStation& live_;
+  rt::TimingSnapshot start_;
+};
+
+double param_value(unsigned short port, const std::string& name) {
+  for (const auto& p : http_request(port, http::verb::get, "/api/params").json()) {
+    if (p["name"] == name) return p["value"].get<double>();
+  }
+  return std::nan("");
+}
+
 TEST(StationServer, SendsHelloThenStatesAtOneHundredHertzForFiveSeconds) {
   LiveStation live;
   WsClient c(live.port());
@@ -30,10 +59,12 @@ TEST(StationServer, SendsHelloThenStatesAtOneHundredHertzForFiveSeconds) {
   EXPECT_TRUE((*hello)["simulated"].get<bool>());
   EXPECT_TRUE((*hello)["robot"].contains("home_p"));
 
-  ASSERT_TRUE(c.read_type("state"));  // the rate counts from the first state on
+  const auto first = c.read_type("state");  // the rate counts from the first state on
+  ASSERT_TRUE(first);
   const auto t0 = Clock::now();
   int states = 0;
   std::uint64_t last_seq = 0;
+  std::uint64_t dropped = 0;
   while (Clock::now() - t0 < 5s) {
     const auto m = c.read_json(500ms);
     ASSERT_TRUE(m);
@@ -43,9 +74,11 @@ TEST(StationServer, SendsHelloThenStatesAtOneHundredHertzForFiveSeconds) {
     const auto seq = (*m)["seq"].get<std::uint64_t>();
     EXPECT_GE(seq, last_seq);
     last_seq = seq;
+    dropped = (*m)["dropped"].get<std::uint64_t>() - (*first)["dropped"].get<std::uint64_t>();
   }
   const double rate = states / std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("[ figures  ] state rate over 5 s: %.2f Hz (%d states)\n", rate, states);
+  std::printf("[ figures  ] state rate over 5 s: %.2f Hz (%d states, %llu dropped)\n", rate, states,
+              static_cast<unsigned long long>(dropped));
   EXPECT_NEAR(rate, 100.0, 5.0);
 }
 
@@ -94,6 +127,36 @@ TEST(StationServer, AcknowledgesAParameterAndShowsItInRestAndTheNextHello) {
   EXPECT_TRUE(announced) << "the parameter change is announced as an event";
 }
 
+TEST(StationServer, AParameterSetOverWebSocketShowsInTheNextStates) {
+  LiveStation live;
+  WsClient c(live.port());
+  ASSERT_EQ(c.connect(live.operator_path()), 101);
+  ASSERT_TRUE(c.read_type("hello"));
+  const auto before = c.read_type("state");
+  ASSERT_TRUE(before);
+  EXPECT_DOUBLE_EQ((*before)["margins"]["warn"].get<double>(), 0.30);
+  const auto ack = c.command(21, "set_param", {{"name", "margin_warn"}, {"value", 0.35}});
+  ASSERT_TRUE(ack);
+  ASSERT_EQ((*ack)["type"], "ack") << ack->dump();
+  // A state encoded before the change may still be on its way; from the first state that shows
+  // the new value on, every state does.
+  int states = 0;
+  int first_new = -1;
+  int old_after_new = 0;
+  while (states < 30) {
+    const auto m = c.read_type("state", 1000ms);
+    ASSERT_TRUE(m);
+    const double warn = (*m)["margins"]["warn"].get<double>();
+    if (warn == 0.35 && first_new < 0) first_new = states;
+    if (first_new >= 0 && warn != 0.35) ++old_after_new;
+    ++states;
+  }
+  ASSERT_GE(first_new, 0) << "the new value never showed in the states";
+  EXPECT_LE(first_new, 2);
+  EXPECT_EQ(old_after_new, 0);
+  EXPECT_DOUBLE_EQ(param_value(live.port(), "margin_warn"), 0.35);
+}
+
 TEST(StationServer, RefusesOutOfRangeAndWrongTypeValuesNamingTheField) {
   LiveStation live;
   WsClient c(live.port());
@@ -113,6 +176,8 @@ TEST(StationServer, RefusesOutOfRangeAndWrongTypeValuesNamingTheField) {
   e = c.command(6, "set_mode", {{"mode", "jog"}});
   EXPECT_EQ((*e)["type"], "error");
   EXPECT_EQ((*e)["code"], "refused");
+  // Nothing changed.
+  EXPECT_DOUBLE_EQ(param_value(live.port(), "torque_limit"), 1.0);
   EXPECT_EQ(c.command(7, "gripper", {{"action", "open"}}).value()["type"], "ack");
 }
 
@@ -202,6 +267,7 @@ TEST(StationServer, AnswersAbuseWithErrorsAndKeepsTheConnection) {
   const auto ok = c.command(12, "gripper", {{"opening", 0.03}});
   ASSERT_TRUE(ok);
   EXPECT_EQ((*ok)["type"], "ack") << ok->dump();
+  EXPECT_TRUE(c.read_type("state"));  // telemetry goes on
 }
 
 TEST(StationServer, ClosesWithAReasonAfterRepeatedGarbage) {
@@ -219,7 +285,9 @@ TEST(StationServer, ClosesWithAReasonAfterRepeatedGarbage) {
   EXPECT_EQ(http_request(live.port(), http::verb::get, "/api/status").status, 200);
 }
 
-TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEach) {
+// Random commands as fast as one client can send them, for at least 3 s (long enough that the
+// loop's overruns mean something on this VM, which itself stalls up to 100 ms now and then).
+TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEachWhileTheLoopKeepsItsRate) {
   LiveStation live;
   WsClient c(live.port());
   ASSERT_EQ(c.connect(live.operator_path()), 101);
@@ -243,9 +311,14 @@ TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEach) {
   const std::vector<std::string> keys = {"mode",  "name",   "value",   "opening",   "action",
                                          "force", "torque", "release", "spring_to", "x"};
   auto pick = [&](const auto& v) { return v[rng() % v.size()]; };
+  const LoopProbe loop(live);
+  const auto t0 = Clock::now();
   int acks = 0;
   int errors = 0;
-  for (std::uint64_t id = 1; id <= 3000; ++id) {
+  int states = 0;
+  std::uint64_t sent = 0;
+  for (std::uint64_t id = 1; id <= 3000 || Clock::now() - t0 < 3s; ++id) {
+    sent = id;
     json args = json::object();
     const int n = static_cast<int>(rng() % 3);
     for (int k = 0; k < n; ++k)
@@ -262,6 +335,7 @@ TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEach) {
       while (replies.size() < 50 && Clock::now() < deadline) {
         const auto m = c.read_json(1000ms);
         ASSERT_TRUE(m) << "connection lost after " << id;
+        states += (*m)["type"] == "state" ? 1 : 0;
         if ((*m)["type"] != "ack" && (*m)["type"] != "error") continue;
         ASSERT_EQ(message_violation(*m), "") << m->dump();
         replies[(*m)["id"].get<std::uint64_t>()] = *m;
@@ -271,9 +345,19 @@ TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEach) {
         (reply["type"] == "ack" ? acks : errors) += 1;
     }
   }
-  std::printf("[ figures  ] 3000 random commands: %d acks, %d errors\n", acks, errors);
-  EXPECT_GT(errors, 1000);
-  EXPECT_GE(acks, 3000 / 7);
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf(
+      "[ figures  ] %llu random commands in %.2f s: %d acks, %d errors; meanwhile %.1f states "
+      "per second to this client, and the loop ran %llu cycles, overruns %.2f %% of them\n",
+      static_cast<unsigned long long>(sent), seconds, acks, errors, states / seconds,
+      static_cast<unsigned long long>(loop.cycles()), 100 * loop.overrun_share());
+  // The loop never waits on the server. Loose bound: the VM's own stalls cost a few per cent.
+  EXPECT_LE(loop.overrun_share(), 0.1);
+  EXPECT_GT(static_cast<double>(loop.cycles()), 0.8 * 1000 * seconds);
+  EXPECT_GT(states / seconds, 20.0);  // telemetry goes on, even to the busy client
+  EXPECT_EQ(static_cast<std::uint64_t>(acks + errors), sent);
+  EXPECT_GT(errors, static_cast<int>(sent / 3));
+  EXPECT_GE(acks, static_cast<int>(sent / 7));
   EXPECT_EQ(http_request(live.port(), http::verb::get, "/api/status").status, 200);
 }
 
@@ -292,7 +376,7 @@ TEST(StationServer, ServesStatusParamsAndMetricsOverRest) {
        {"krhr_loop_latency_p99_us", "krhr_loop_compute_mean_us", "krhr_loop_overruns_total",
         "krhr_bus_load_ratio{bus=\"0\"}", "krhr_telemetry_clients", "krhr_telemetry_dropped_total",
         "krhr_commands_total", "krhr_command_errors_total"}) {
-    EXPECT_NE(metrics.body.find(name), std::string::npos) << name;
+    EXPECT_NE(metrics.body.find(name), std::string::npos) << name << " in\n" << metrics.body;
   }
   EXPECT_EQ(http_request(live.port(), http::verb::post, "/api/status").status, 405);
   EXPECT_EQ(http_request(live.port(), http::verb::get, "/api/nothing").status, 404);
@@ -349,8 +433,11 @@ TEST(StationServer, ServesStaticFilesWithTypesCachingAndNoEscape) {
     EXPECT_EQ(index.headers.at("Content-Type"), "text/html; charset=utf-8");
     EXPECT_EQ(index.headers.at("Cache-Control"), "no-cache");
     EXPECT_EQ(index.body, "<!doctype html><title>t</title>");
-    EXPECT_EQ(http_request(live.port(), http::verb::get, "/app.mjs").headers.at("Content-Type"),
-              "text/javascript; charset=utf-8");
+    const auto mjs = http_request(live.port(), http::verb::get, "/app.mjs");
+    EXPECT_EQ(mjs.headers.at("Content-Type"), "text/javascript; charset=utf-8");
+    EXPECT_EQ(mjs.headers.at("Cache-Control"), "public, max-age=300");
+    EXPECT_EQ(mjs.headers.at("X-Content-Type-Options"), "nosniff");
+    EXPECT_EQ(mjs.body, "export const x = 1;");
     EXPECT_EQ(http_request(live.port(), http::verb::get, "/m.wasm").headers.at("Content-Type"),
               "application/wasm");
     const auto svg = http_request(live.port(), http::verb::head, "/i.svg");
@@ -361,9 +448,12 @@ TEST(StationServer, ServesStaticFilesWithTypesCachingAndNoEscape) {
     const auto missing = http_request(live.port(), http::verb::get, "/missing.js");
     EXPECT_EQ(missing.status, 404);
     EXPECT_EQ(missing.body, "Not Found\n");
+    EXPECT_EQ(missing.headers.at("Content-Type"), "text/plain; charset=utf-8");
     const auto post = http_request(live.port(), http::verb::post, "/index.html", "x");
     EXPECT_EQ(post.status, 405);
     EXPECT_EQ(post.headers.at("Allow"), "GET, HEAD");
+    EXPECT_EQ(post.body, "Method Not Allowed\n");
+    EXPECT_EQ(post.headers.at("Content-Type"), "text/plain; charset=utf-8");
   }
   fs::remove_all(base);
 }

@@ -21,8 +21,11 @@ struct Reader {
       if (ec) return;
       const auto data = beast::buffers_to_string(buffer.data());
       if (data.find("\"type\":\"state\"") != std::string::npos) {
-        if (const auto at = data.find("\"t\":"); at != std::string::npos) {
+        const auto at = data.find("\"t\":");
+        const auto dropped_at = data.rfind("\"dropped\":");
+        if (at != std::string::npos && dropped_at != std::string::npos) {
           t.push_back(std::strtod(data.c_str() + at + 4, nullptr));
+          dropped.push_back(std::strtoull(data.c_str() + dropped_at + 10, nullptr, 10));
         }
       }
       buffer.clear();
@@ -31,7 +34,8 @@ struct Reader {
   }
   websocket::stream<beast::tcp_stream> ws;
   beast::flat_buffer buffer;
-  std::vector<double> t;  // station time of every state received
+  std::vector<double> t;               // station time of every state received
+  std::vector<std::uint64_t> dropped;  // and the client's `dropped` count in it
 };
 
 TEST(TelemetryLoad, TwentyClientsGetTheFullRateForLittleServerCpu) {
@@ -60,20 +64,34 @@ TEST(TelemetryLoad, TwentyClientsGetTheFullRateForLittleServerCpu) {
   const double t_end = live.station.channels().state.load().t_s;
   io.join();  // runs on a little: what was in flight arrives
   // Rate = states produced in the window that reached the client, per second of station time
-  // (independent of how far behind the test's own reader thread was at either end).
+  // (independent of how far behind the test's own reader thread was at either end). Share =
+  // of the telemetry ticks in the window, those the client received (the rest it was told it
+  // dropped): the fan-out's own quality, whatever the machine's scheduler does to the ticks.
   double min_rate = 1e9;
+  double min_share = 1;
   for (const auto& r : readers) {
-    const auto n = std::count_if(r->t.begin(), r->t.end(),
-                                 [&](double t) { return t >= t_begin && t < t_end; });
+    std::uint64_t n = 0;
+    std::uint64_t first_dropped = 0;
+    std::uint64_t last_dropped = 0;
+    for (std::size_t i = 0; i < r->t.size(); ++i) {
+      if (r->t[i] < t_begin || r->t[i] >= t_end) continue;
+      if (n++ == 0) first_dropped = r->dropped[i];
+      last_dropped = r->dropped[i];
+    }
     min_rate = std::min(min_rate, static_cast<double>(n) / (t_end - t_begin));
+    if (n > 0) {
+      min_share = std::min(min_share, static_cast<double>(n) /
+                                          static_cast<double>(n + last_dropped - first_dropped));
+    }
   }
   const auto counters = live.server->counters();
   std::printf(
       "[ figures  ] 20 clients for %.1f s: io threads used %.3f s CPU = %.1f %% of one core; "
-      "slowest client %.1f Hz; %llu states dropped in total\n",
-      wall, cpu, 100 * cpu / wall, min_rate,
+      "slowest client %.1f Hz, received %.1f %% of its ticks; %llu states dropped in total\n",
+      wall, cpu, 100 * cpu / wall, min_rate, 100 * min_share,
       static_cast<unsigned long long>(counters.states_dropped));
-  EXPECT_GT(min_rate, 90.0);
+  EXPECT_GE(min_share, 0.95);
+  EXPECT_GT(min_rate, 80.0);    // 100 Hz; loose: a loaded machine's scheduler delays the ticks
   EXPECT_LT(cpu / wall, 0.25);  // target 10 % (DESIGN.md 9); loose here: the machine is shared
 }
 

@@ -1,0 +1,199 @@
+// `krhr [serve]` as a child process: option errors, --help, --port 0, the Host and Origin
+// allow-lists given on the command line, and a clean exit on SIGTERM.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <optional>
+#include <regex>
+#include <thread>
+
+#include "tests/app/cli_test_support.hpp"
+#include "tests/server/ws_test_client.hpp"
+
+extern char** environ;
+
+namespace krhr::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using test::config_arg;
+using test::run_krhr;
+
+// The binary as a child process, its output in files of the test's scratch folder.
+class Station {
+ public:
+  explicit Station(std::vector<std::string> args) {
+    const auto dir = test::scratch_dir();
+    out_ = dir / "station.out";
+    err_ = dir / "station.err";
+    args.insert(args.begin(), KRHR_BINARY);
+    std::vector<char*> argv;
+    for (auto& a : args)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, KRHR_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Station() {
+    if (running()) {
+      ::kill(pid_, SIGKILL);
+      (void)wait(std::chrono::seconds(10));
+    }
+  }
+  Station(const Station&) = delete;
+  Station& operator=(const Station&) = delete;
+
+  [[nodiscard]] std::string out() const { return test::slurp(out_); }
+  [[nodiscard]] std::string err() const { return test::slurp(err_); }
+  bool running() { return poll(); }
+  void signal(int sig) const { ::kill(pid_, sig); }
+
+  // The port of "krhr: operator station at http://127.0.0.1:PORT/?token=...", once printed.
+  std::optional<unsigned short> port(std::chrono::seconds timeout) {
+    static const std::regex url(R"(operator station at http://127\.0\.0\.1:(\d+)/\?token=)");
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline && poll()) {
+      std::smatch m;
+      const std::string text = out();
+      if (std::regex_search(text, m, url)) return static_cast<unsigned short>(std::stoi(m[1]));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return std::nullopt;
+  }
+
+  // The exit code (-signal if killed); nothing on timeout.
+  std::optional<int> wait(std::chrono::seconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (poll()) {
+      if (Clock::now() >= deadline) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return status_;
+  }
+
+ private:
+  bool poll() {
+    if (status_ || pid_ <= 0) return false;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) != pid_) return true;
+    status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    return false;
+  }
+
+  std::filesystem::path out_, err_;
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+int status_with_host(unsigned short port, const std::string& host) {
+  return krhr::test::http_request(port, krhr::test::http::verb::get, "/api/status", "",
+                                  {{"Host", host}})
+      .status;
+}
+
+TEST(StationCommand, HelpListsTheServerOptions) {
+  const auto r = run_krhr("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* option : {"--config", "--sim", "--can", "--can-trace", "--duration", "--bind",
+                             "--port", "--token", "--web", "--telemetry-hz", "--db", "--log-hz",
+                             "--allow-host NAME", "--allow-origin ORIGIN", "(repeatable"}) {
+    EXPECT_NE(r.out.find(option), std::string::npos) << option;
+  }
+  EXPECT_EQ(run_krhr("serve --help").exit_code, 0);
+}
+
+TEST(StationCommand, AnUnknownOrMalformedOptionPrintsTheUsageAndExitsWithTwo) {
+  struct Case {
+    const char* args;
+    const char* message;
+  };
+  for (const Case& c : {
+           Case{"--bogus", "unknown option '--bogus'"},
+           Case{"serve --bogus", "unknown option '--bogus'"},
+           Case{"--port 70000", "--port 70000 is outside"},
+           Case{"--port", "--port needs a value"},
+           Case{"--telemetry-hz 900", "--telemetry-hz 900 is outside"},
+           Case{"--allow-host robot.lab:8080", "give the name without the port"},
+           Case{"--allow-host http://robot.lab", "give only a host name"},
+           Case{"--allow-host ''", "needs a host name"},
+           Case{"--allow-origin robot.lab", "give scheme://host[:port]"},
+           Case{"--allow-origin ftp://robot.lab", "the scheme must be http or https"},
+           Case{"--allow-origin http://robot.lab/app", "an origin has no path"},
+           Case{"--allow-origin", "--allow-origin needs a value"},
+       }) {
+    const auto r = run_krhr(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find("usage: krhr [serve] [options]"), std::string::npos) << c.args;
+  }
+}
+
+TEST(StationCommand, RefusesANonLoopbackBindWithoutAToken) {
+  ::unsetenv("KRHR_TOKEN");
+  const auto r = run_krhr("--bind 0.0.0.0 --port 0 --duration 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is not a loopback address: give an operator token"), std::string::npos)
+      << r.err;
+}
+
+// One run: --port 0 prints the port it got; Host and Origin follow the allow-lists given on
+// the command line; SIGTERM stops it cleanly with exit code 0.
+TEST(StationCommand, ServesTheAllowedHostsAndOriginsOnAFreePortAndStopsOnSigterm) {
+  const auto db = test::scratch_dir() / "station_command.db";
+  Station station({"--port", "0", "--db", db.string(), "--print-hz", "0", "--token", "cli-token",
+                   "--allow-host", "robot.lab", "--allow-host", "Station.Example", "--allow-origin",
+                   "http://dash.lab:9000", "--allow-origin", "https://ui.lab/", "--config",
+                   std::string(KRHR_SOURCE_DIR) + "/config/robot.json"});
+  const auto port = station.port(std::chrono::seconds(30));
+  ASSERT_TRUE(port) << station.out() << station.err();
+  ASSERT_NE(*port, 0);
+  const std::string p = ":" + std::to_string(*port);
+
+  // Host: the bind address and loopback names, the allowed names (any case, with or without
+  // our port); anything else, or another port, is 421.
+  EXPECT_EQ(status_with_host(*port, "127.0.0.1" + p), 200);
+  EXPECT_EQ(status_with_host(*port, "localhost" + p), 200);
+  EXPECT_EQ(status_with_host(*port, "robot.lab" + p), 200);
+  EXPECT_EQ(status_with_host(*port, "robot.lab"), 200);
+  EXPECT_EQ(status_with_host(*port, "station.example" + p), 200);
+  EXPECT_EQ(status_with_host(*port, "evil.example" + p), 421);
+  EXPECT_EQ(status_with_host(*port, "robot.lab.evil.example" + p), 421);
+  EXPECT_EQ(status_with_host(*port, "robot.lab:1"), 421);
+  const auto refused = krhr::test::http_request(*port, krhr::test::http::verb::get, "/", "",
+                                                {{"Host", "evil.example" + p}});
+  EXPECT_NE(refused.body.find("Misdirected Request"), std::string::npos) << refused.body;
+
+  // Origin of the WebSocket upgrade: the page's own origin, or an allowed one; others 403.
+  auto upgrade = [&](const std::string& host, const std::string& origin) {
+    return krhr::test::WsClient(*port).connect("/ws", host, origin);
+  };
+  EXPECT_EQ(upgrade("robot.lab" + p, "http://robot.lab" + p), 101);  // same origin
+  EXPECT_EQ(upgrade("127.0.0.1" + p, "http://dash.lab:9000"), 101);
+  EXPECT_EQ(upgrade("127.0.0.1" + p, "HTTP://DASH.LAB:9000"), 101);
+  EXPECT_EQ(upgrade("127.0.0.1" + p, "https://ui.lab"), 101);   // given with a trailing slash
+  EXPECT_EQ(upgrade("127.0.0.1" + p, "http://dash.lab"), 403);  // another port: another origin
+  EXPECT_EQ(upgrade("127.0.0.1" + p, "http://ui.lab"), 403);    // another scheme
+  EXPECT_EQ(upgrade("127.0.0.1" + p, "http://evil.example"), 403);
+  EXPECT_EQ(upgrade("evil.example" + p, "http://dash.lab:9000"), 421);  // Host first
+
+  station.signal(SIGTERM);
+  const auto code = station.wait(std::chrono::seconds(20));
+  ASSERT_TRUE(code) << "still running 20 s after SIGTERM";
+  EXPECT_EQ(*code, 0) << station.err();
+  EXPECT_NE(station.out().find("krhr: stopped after"), std::string::npos) << station.out();
+}
+
+}  // namespace
+}  // namespace krhr::app
