@@ -1,10 +1,5 @@
 // `krhr [serve]` as a child process: option errors, --help, --port 0, the Host and Origin
 // allow-lists given on the command line, and a clean exit on SIGTERM.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -15,9 +10,8 @@
 #include <thread>
 
 #include "tests/app/cli_test_support.hpp"
+#include "tests/app/krhr_child.hpp"
 #include "tests/server/ws_test_client.hpp"
-
-extern char** environ;
 
 namespace krhr::app {
 namespace {
@@ -27,74 +21,10 @@ using test::config_arg;
 using test::run_krhr;
 
 // The binary as a child process, its output in files of the test's scratch folder.
-class Station {
+class Station : public test::KrhrChild {
  public:
-  explicit Station(std::vector<std::string> args) {
-    const auto dir = test::scratch_dir();
-    out_ = dir / "station.out";
-    err_ = dir / "station.err";
-    args.insert(args.begin(), KRHR_BINARY);
-    std::vector<char*> argv;
-    for (auto& a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (posix_spawn(&pid_, KRHR_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Station() {
-    if (running()) {
-      ::kill(pid_, SIGKILL);
-      (void)wait(std::chrono::seconds(10));
-    }
-  }
-  Station(const Station&) = delete;
-  Station& operator=(const Station&) = delete;
-
-  [[nodiscard]] std::string out() const { return test::slurp(out_); }
-  [[nodiscard]] std::string err() const { return test::slurp(err_); }
-  bool running() { return poll(); }
-  void signal(int sig) const { ::kill(pid_, sig); }
-
-  // The port of "krhr: operator station at http://127.0.0.1:PORT/?token=...", once printed.
-  std::optional<unsigned short> port(std::chrono::seconds timeout) {
-    static const std::regex url(R"(operator station at http://127\.0\.0\.1:(\d+)/\?token=)");
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline && poll()) {
-      std::smatch m;
-      const std::string text = out();
-      if (std::regex_search(text, m, url)) return static_cast<unsigned short>(std::stoi(m[1]));
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return std::nullopt;
-  }
-
-  // The exit code (-signal if killed); nothing on timeout.
-  std::optional<int> wait(std::chrono::seconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (poll()) {
-      if (Clock::now() >= deadline) return std::nullopt;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return status_;
-  }
-
- private:
-  bool poll() {
-    if (status_ || pid_ <= 0) return false;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) != pid_) return true;
-    status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-    return false;
-  }
-
-  std::filesystem::path out_, err_;
-  pid_t pid_ = -1;
-  std::optional<int> status_;
+  explicit Station(std::vector<std::string> args)
+      : KrhrChild(std::move(args), test::scratch_dir(), "station") {}
 };
 
 int status_with_host(unsigned short port, const std::string& host) {

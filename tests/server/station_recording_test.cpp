@@ -1,11 +1,6 @@
 // The krhr binary as a child process recording its sessions: a 5 s run at 250 Hz, a kill -9
 // in the middle of a session, and retention at start-up. The station runs in real time here,
 // so every count is judged against what the loop executed (see SampleWindow).
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -19,10 +14,9 @@
 #include "server/store/session_store.hpp"
 #include "server/store/statement.hpp"
 #include "tests/app/cli_test_support.hpp"
+#include "tests/app/krhr_child.hpp"
 #include "tests/server/ws_test_client.hpp"
 #include "tests/store/store_test_support.hpp"
-
-extern char** environ;
 
 namespace krhr::test {
 namespace {
@@ -33,83 +27,7 @@ constexpr const char* kToken = "recording-test-token";
 constexpr double kControlHz = 1000;  // config/robot.json: drives.rate_hz
 constexpr double kLogHz = 250;
 
-// The krhr binary as a child process, its output in files.
-class Child {
- public:
-  Child(const std::vector<std::string>& args, const std::filesystem::path& folder,
-        const std::string& name)
-      : out_(folder / (name + ".out")), err_(folder / (name + ".err")) {
-    std::vector<std::string> all = {KRHR_BINARY};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = posix_spawn(&pid_, KRHR_BINARY, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) pid_ = -1;
-    started_ = Clock::now();
-  }
-  ~Child() {
-    if (running()) {
-      ::kill(pid_, SIGKILL);
-      (void)wait(std::chrono::seconds(10));
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  [[nodiscard]] bool spawned() const { return pid_ > 0; }
-  [[nodiscard]] bool running() const { return pid_ > 0 && !status_; }
-  [[nodiscard]] std::string out() const { return app::test::slurp(out_); }
-  [[nodiscard]] std::string err() const { return app::test::slurp(err_); }
-  [[nodiscard]] Clock::time_point started() const { return started_; }
-
-  // Waits until standard output holds `text`; false if the process ended first or on timeout.
-  bool wait_for_output(const std::string& text, std::chrono::seconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      if (out().find(text) != std::string::npos) return true;
-      if (!poll()) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
-  }
-
-  void kill9() {
-    if (running()) ::kill(pid_, SIGKILL);
-  }
-
-  // The exit code, -signal if killed, nothing on timeout.
-  std::optional<int> wait(std::chrono::seconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (poll()) {
-      if (Clock::now() >= deadline) return std::nullopt;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return status_;
-  }
-
- private:
-  // True while the process runs.
-  bool poll() {
-    if (status_ || pid_ <= 0) return false;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) != pid_) return true;
-    status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-    return false;
-  }
-
-  std::filesystem::path out_, err_;
-  pid_t pid_ = -1;
-  std::optional<int> status_;
-  Clock::time_point started_;
-};
+using Child = app::test::KrhrChild;
 
 std::vector<std::string> station_args(const std::filesystem::path& db, double duration_s,
                                       std::vector<std::string> more = {}) {
