@@ -24,6 +24,7 @@
 #include "server/store/field_groups.hpp"
 #include "server/store/session_store.hpp"
 #include "server/store/store_error.hpp"
+#include "server/teach/program_json.hpp"
 
 namespace krhr::server {
 namespace {
@@ -388,14 +389,8 @@ json optional_json(const std::optional<double>& v) {
 
 json program_json(const store::Program& p) {
   json points = json::array();
-  for (const store::Waypoint& w : p.waypoints) {
-    points.push_back({{"p", w.p_m},
-                      {"quat_wxyz", w.quat_wxyz},
-                      {"gripper", w.gripper_opening_m},
-                      {"dwell", w.dwell_s},
-                      {"speed", optional_json(w.speed_m_s)},
-                      {"blend", optional_json(w.blend_m)}});
-  }
+  for (const store::Waypoint& w : p.waypoints)
+    points.push_back(waypoint_json(w));  // as in the WebSocket `program` message
   return {{"id", p.id},
           {"name", p.name},
           {"created_at", p.created_at},
