@@ -235,11 +235,12 @@ void Controller::ramp_gripper(double dt_s) noexcept {
   status_.offset_reference_m -= std::clamp(status_.offset_reference_m, -step, step);
 }
 
-void Controller::hold_law(double dt_s, const DriveFeedback& fb, kin::Theta& torque) noexcept {
+void Controller::hold_law(double dt_s, const DriveFeedback& fb, kin::Theta& torque,
+                          bool candidate_solved) noexcept {
   kin::Theta reference_rate = kin::Theta::Zero();
-  if (kin::solve_ik_gripper(geometry_, hold_pose_, status_.gripper_reference_m,
-                            status_.offset_reference_m, status_.beta3_target,
-                            candidate_) == kin::KinStatus::kOk) {
+  if (candidate_solved || kin::solve_ik_gripper(geometry_, hold_pose_, status_.gripper_reference_m,
+                                                status_.offset_reference_m, status_.beta3_target,
+                                                candidate_) == kin::KinStatus::kOk) {
     // A moving reference (jog, playback): damp the velocity error, not the velocity, so that
     // the joints follow without lag.
     const bool moving = status_.mode == Mode::kJog || status_.mode == Mode::kPlayback;

@@ -82,7 +82,10 @@ class Controller {
   void set_mode(Mode mode, double t_s, EventSink& events) noexcept;
   void raise_fault(FaultCode code, double t_s, EventSink& events) noexcept;
   void begin_motion(const DriveFeedback& feedback) noexcept;
-  void hold_law(double dt_s, const DriveFeedback& feedback, kin::Theta& torque) noexcept;
+  // `candidate_solved`: candidate_ already holds the IK of hold_pose_ with this cycle's gripper
+  // and beta_3 references (the jog checked its step with it), so it is not solved again.
+  void hold_law(double dt_s, const DriveFeedback& feedback, kin::Theta& torque,
+                bool candidate_solved = false) noexcept;
   void motion_command(const Command& command, double t_s, CommandResult& result,
                       EventSink& events) noexcept;
   void start_path(const Command& command, double t_s, CommandResult& result,
@@ -91,6 +94,7 @@ class Controller {
                EventSink& events) noexcept;
   void playback_law(double t_s, double dt_s, const DriveFeedback& feedback, kin::Theta& torque,
                     EventSink& events) noexcept;
+  // Solves `next` into candidate_ and says whether the jog may go there.
   [[nodiscard]] bool jog_step_allowed(const kin::Pose& next) noexcept;
   void publish_playback() noexcept;
   void operator_event(double t_s, std::string_view name, std::string_view text,
@@ -126,7 +130,6 @@ class Controller {
   JogState jog_;
   trajectory::PathRunner runner_;
   trajectory::PlannedPath staged_path_{};
-  kin::KinematicsState jog_candidate_;
   double heartbeat_t_s_ = -1e9;
   bool deadman_reported_ = false;
   bool feedforward_valid_ = false;  // the previous reference belongs to the same motion

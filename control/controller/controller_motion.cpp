@@ -7,6 +7,7 @@
 
 #include "control/controller/controller.hpp"
 #include "control/controller/trajectory/planned_path.hpp"
+#include "control/kinematics/worst_margin.hpp"
 
 namespace krhr::controller {
 namespace {
@@ -21,14 +22,6 @@ kin::Vector3d ramp(const kin::Vector3d& value, const kin::Vector3d& target, doub
 kin::Vector3d clamp_norm(const kin::Vector3d& v, double limit) noexcept {
   const double n = v.norm();
   return n <= limit ? v : kin::Vector3d(v * (limit / n));
-}
-
-double worst_margin_of(const kin::KinematicsState& s) noexcept {
-  double m = s.platform_margin.inv_cond;
-  for (const auto& leg : s.legs) {
-    m = std::min({m, leg.margins.I1, leg.margins.I2, leg.margins.I3, leg.margins.II});
-  }
-  return m;
 }
 
 }  // namespace
@@ -182,12 +175,12 @@ bool Controller::jog_step_allowed(const kin::Pose& next) noexcept {
   if (!inside && was_inside) return false;
   if (kin::solve_ik_gripper(geometry_, next, status_.gripper_reference_m,
                             status_.offset_reference_m, status_.beta3_target,
-                            jog_candidate_) != kin::KinStatus::kOk ||
-      !jog_candidate_.valid) {
+                            candidate_) != kin::KinStatus::kOk ||
+      !candidate_.valid) {
     return false;
   }
   // Towards a singularity only while above the warn level; away from it always.
-  const double margin = worst_margin_of(jog_candidate_);
+  const double margin = kin::worst_margin(candidate_);
   return margin >= params_[ParamId::kMarginWarn] || margin >= walls_.worst_margin;
 }
 
@@ -225,9 +218,11 @@ void Controller::jog_law(double t_s, double dt_s, const DriveFeedback& fb, kin::
                .normalized()
                .toRotationMatrix();
   const bool moving = jog_.linear_m_s.norm() > 0 || jog_.angular_rad_s.norm() > 0;
+  bool solved = false;
   if (moving) {
     if (jog_step_allowed(next)) {
       hold_pose_ = next;
+      solved = true;
       jog_.limited = false;
     } else {
       // At a limit the reference stops where it is (jog speeds are small).
@@ -248,7 +243,7 @@ void Controller::jog_law(double t_s, double dt_s, const DriveFeedback& fb, kin::
   } else if (stop) {
     status_.gripper_command_m = status_.gripper_reference_m;
   }
-  hold_law(dt_s, fb, torque);
+  hold_law(dt_s, fb, torque, solved);
   if (stop && !moving) {
     const kin::Pose reached = hold_pose_;
     set_mode(Mode::kHold, t_s, events);

@@ -7,6 +7,7 @@
 
 #include "control/controller/trajectory/min_jerk.hpp"
 #include "control/kinematics/kinematics_state.hpp"
+#include "control/kinematics/worst_margin.hpp"
 
 namespace krhr::trajectory {
 namespace {
@@ -102,14 +103,6 @@ void lay_out(const std::vector<Move>& moves, PlannedPath& path) {
   }
   path.final_dwell_s = moves.back().to->dwell_s;
   path.duration_s = t_end_previous + path.final_dwell_s;
-}
-
-double worst_margin(const kin::KinematicsState& s) {
-  double m = s.platform_margin.inv_cond;
-  for (const auto& leg : s.legs) {
-    m = std::min({m, leg.margins.I1, leg.margins.I2, leg.margins.I3, leg.margins.II});
-  }
-  return m;
 }
 
 std::string validity_text(const kin::Validity& v) {
@@ -263,7 +256,7 @@ PlanResult plan_path(const kin::Geometry& g, const PathLimits& limits, const Pat
         return fail(segment_name(request, moves[k]),
                     where + " leaves the valid workspace: " + validity_text(state.validity));
       }
-      const double margin = worst_margin(state);
+      const double margin = kin::worst_margin(state);
       if (margin < checks.margin_stop) {
         return fail(segment_name(request, moves[k]),
                     where + format(" passes a singularity: margin %.3f below margin_stop %.3f",
