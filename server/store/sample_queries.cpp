@@ -5,6 +5,7 @@
 
 #include "server/store/field_groups.hpp"
 #include "server/store/min_max_decimator.hpp"
+#include "server/store/sample_columns.hpp"
 #include "server/store/session_store.hpp"
 #include "server/store/statement.hpp"
 #include "server/store/store_error.hpp"
@@ -202,6 +203,36 @@ bool SessionStore::export_csv_chunk(std::int64_t id, double from_t, double to_t,
     }
   }
   return true;
+}
+
+std::size_t SessionStore::read_samples(std::int64_t id, double from_t, double to_t,
+                                       SampleCursor& cursor, std::size_t limit,
+                                       std::vector<rt::Sample>& out) {
+  check_range(from_t, to_t);
+  std::string sql = "SELECT rowid, " + sample_select_list() +
+                    " FROM samples WHERE session_id = ? AND t >= ? AND t <= ?";
+  // After the cursor as a range on the (session_id, t) index, which ends in the rowid: the
+  // index seeks to t >= last_t instead of scanning the rows before it.
+  sql.append(cursor.has_position ? " AND t >= ? AND (t > ? OR rowid > ?)" : "");
+  sql.append(" ORDER BY t, rowid LIMIT ?");
+  Statement rows(db_, sql);
+  rows.bind(1, id).bind(2, from_t).bind(3, to_t);
+  int next = 4;
+  if (cursor.has_position) {
+    rows.bind(next++, cursor.last_t);
+    rows.bind(next++, cursor.last_t);
+    rows.bind(next++, cursor.last_rowid);
+  }
+  rows.bind(next, static_cast<std::int64_t>(limit));
+  std::size_t n = 0;
+  while (rows.step()) {
+    out.push_back(read_sample(rows, 1));
+    cursor.last_rowid = rows.column_int64(0);
+    cursor.last_t = out.back().t_s;
+    cursor.has_position = true;
+    ++n;
+  }
+  return n;
 }
 
 void SessionStore::export_csv(std::int64_t id, double from_t, double to_t,

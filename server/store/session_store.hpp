@@ -31,6 +31,13 @@ struct CsvExportCursor {
   std::int64_t last_rowid = 0;
 };
 
+// Where a paged read of samples stands (SessionStore::read_samples()). Starts before the first.
+struct SampleCursor {
+  bool has_position = false;  // a row was read: the next one comes after (last_t, last_rowid)
+  double last_t = 0;
+  std::int64_t last_rowid = 0;
+};
+
 // The session store: sessions and their recorded data, programs, retention, the review
 // queries and the CSV export, over one SQLite connection (the samples themselves are written by
 // a SessionWriter on its own connection). Opening migrates the schema (see migrate()).
@@ -97,6 +104,12 @@ class SessionStore {
   bool export_csv_chunk(std::int64_t id, double from_t, double to_t,
                         std::span<const std::string> fields, CsvExportCursor& cursor,
                         std::string& out, std::size_t max_bytes);
+
+  // Whole samples of session `id` with from_t <= t <= to_t after `cursor`, in time order (ties
+  // in insertion order), at most `limit` of them appended to `out`, in one short query (no read
+  // transaction stays open between calls); advances the cursor. Returns how many were read.
+  std::size_t read_samples(std::int64_t id, double from_t, double to_t, SampleCursor& cursor,
+                           std::size_t limit, std::vector<rt::Sample>& out);
 
   // --- programs (program_store.cpp) ---
   // Creates the program or replaces its waypoints, atomically. Returns its id.

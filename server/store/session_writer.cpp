@@ -29,14 +29,6 @@ const WriterOptions& checked(const WriterOptions& options) {
   return options;
 }
 
-// Who did what the control thread reports. A parameter only changes by a command, and only
-// the operator's commands (WebSocket lease or REST bearer token) reach the controller.
-Role role_of(rt::EventKind kind) {
-  return kind == rt::EventKind::kOperatorAction || kind == rt::EventKind::kParamChange
-             ? Role::kOperator
-             : Role::kSystem;
-}
-
 PendingEvent data_gap(double t_s, std::string_view ring, std::uint64_t lost) {
   PendingEvent gap;
   gap.event.t_s = t_s;
