@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "control/controller/mode.hpp"
+#include "control/rt/sample.hpp"
 
 namespace krhr::rt {
 
@@ -34,6 +35,8 @@ struct TimingSnapshot {
   double compute_max_us = 0;
   std::uint64_t overruns = 0;
   std::uint64_t cycles = 0;
+  double cycle_latency_us = 0;  // wake-up latency of the cycle that published this state
+  double cycle_compute_us = 0;  // compute time of the latest finished cycle
 };
 
 struct StateSnapshot {
@@ -84,5 +87,29 @@ struct StateSnapshot {
   std::uint64_t samples_dropped = 0;  // sample ring overflows
   std::uint64_t events_dropped = 0;
 };
+
+// The sample (what the session log records of a cycle) of a published state. Used by the
+// control thread to log and by the server's live streams, so both carry the same values.
+constexpr Sample sample_of(const StateSnapshot& s) noexcept {
+  Sample sample;
+  sample.t_s = s.t_s;
+  sample.seq = s.seq;
+  sample.mode = s.mode;
+  sample.theta_rad = s.theta;
+  sample.theta_dot_rad_s = s.theta_dot;
+  sample.torque_Nm = s.torque_Nm;
+  sample.p_m = s.p;
+  sample.quat_wxyz = s.quat_wxyz;
+  sample.gripper_opening_m = s.gripper_opening_m;
+  sample.gripper_offset_m = s.gripper_offset_m;
+  sample.beta_rad = s.beta;
+  sample.platform_inv_cond = s.platform_inv_cond;
+  sample.platform_sigma_min = s.platform_sigma_min;
+  for (std::size_t i = 0; i < 3; ++i)
+    sample.leg_margins[i] = {s.legs[i].I1, s.legs[i].I2, s.legs[i].I3, s.legs[i].II};
+  sample.latency_us = s.timing.cycle_latency_us;
+  sample.compute_us = s.timing.cycle_compute_us;
+  return sample;
+}
 
 }  // namespace krhr::rt

@@ -178,7 +178,9 @@ void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
     s.timing.compute_max_us = t.compute.max_us();
     s.timing.overruns = t.overruns;
     s.timing.cycles = t.cycles;
+    s.timing.cycle_compute_us = t.last_compute_us;
   }
+  s.timing.cycle_latency_us = info.latency_us;
   const auto feedback = drives_.feedback();
   for (std::size_t j = 0; j < 9 && j < feedback.size(); ++j) {
     s.drives[j].state = static_cast<std::uint8_t>(feedback[j].state);
@@ -191,26 +193,7 @@ void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
   s.events_dropped = channels_.events_for_store.dropped() + channels_.events_for_server.dropped();
   channels_.state.store(s);
 
-  Sample sample;
-  sample.t_s = t_s;
-  sample.seq = info.seq;
-  sample.mode = st.mode;
-  sample.theta_rad = s.theta;
-  sample.theta_dot_rad_s = s.theta_dot;
-  sample.torque_Nm = s.torque_Nm;
-  sample.p_m = s.p;
-  sample.quat_wxyz = s.quat_wxyz;
-  sample.gripper_opening_m = s.gripper_opening_m;
-  sample.gripper_offset_m = s.gripper_offset_m;
-  sample.beta_rad = s.beta;
-  sample.platform_inv_cond = s.platform_inv_cond;
-  sample.platform_sigma_min = s.platform_sigma_min;
-  for (std::size_t i = 0; i < 3; ++i) {
-    sample.leg_margins[i] = {s.legs[i].I1, s.legs[i].I2, s.legs[i].I3, s.legs[i].II};
-  }
-  sample.latency_us = info.latency_us;
-  sample.compute_us = info.timing != nullptr ? info.timing->last_compute_us : 0.0;
-  (void)channels_.samples.push(sample);
+  (void)channels_.samples.push(sample_of(s));
 }
 
 void StationTask::cycle(const CycleInfo& info) noexcept {
