@@ -1,4 +1,5 @@
 add_subdirectory(store)
+add_subdirectory(export)
 
 # krhr_server: the operator station server (HTTP + WebSocket on one port, REST, telemetry).
 find_package(Boost 1.74 REQUIRED)
