@@ -7,6 +7,7 @@ add_library(krhr_server STATIC
   api/command_parser.cpp
   api/json_depth.cpp
   api/kinematics_routes.cpp
+  api/mcap_export_route.cpp
   api/messages.cpp
   api/metrics.cpp
   api/operator_lease.cpp
@@ -24,7 +25,7 @@ add_library(krhr_server STATIC
   teach/teach_session.cpp
 )
 target_include_directories(krhr_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(krhr_server PUBLIC krhr_station krhr_config krhr_store Boost::headers
+target_link_libraries(krhr_server PUBLIC krhr_station krhr_config krhr_store krhr_export Boost::headers
                                          nlohmann_json::nlohmann_json Threads::Threads
                                   PRIVATE krhr_build_flags)
 

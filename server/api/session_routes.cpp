@@ -19,6 +19,7 @@
 
 #include "server/api/command_parser.hpp"
 #include "server/api/json_depth.hpp"
+#include "server/api/mcap_export_route.hpp"
 #include "server/api/rest_api.hpp"
 #include "server/api/token.hpp"
 #include "server/store/field_groups.hpp"
@@ -638,6 +639,21 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
           });
   }
 
+  void export_mcap(const HttpRequest& req, const PathParams& params, const Reply& reply) {
+    const QueryParams query = query_params(req, {"from", "to", "fields"});
+    const TimeRange range = parse_range(query);
+    exporting::McapExportRequest request{path_id(params, "session"), range.from, range.to,
+                                         parse_fields(query)};
+    serve(req, reply,
+          [self = shared_from_this(), request = std::move(request)](
+              store::SessionStore& s, const HttpRequest& head) mutable -> AnyResponse {
+            return begin_mcap_export(
+                s, head, std::move(request),
+                [self](StoreJob job) { return self->post(std::move(job)); },
+                self->options.csv_piece_bytes);
+          });
+  }
+
   void patch_session(const HttpRequest& req, const PathParams& params, const Reply& reply) {
     (void)query_params(req, {});
     require_operator(req, options.operator_token, "changing a session's notes");
@@ -786,6 +802,7 @@ void SessionApi::add_routes(Router& router) {
   add(http::verb::get, "/api/sessions/{id}/events", &Impl::get_events);
   add(http::verb::get, "/api/sessions/{id}/samples", &Impl::get_samples);
   add(http::verb::get, "/api/sessions/{id}/export.csv", &Impl::export_csv);
+  add(http::verb::get, "/api/sessions/{id}/export.mcap", &Impl::export_mcap);
   add(http::verb::get, "/api/programs", &Impl::list_programs);
   add(http::verb::post, "/api/programs", &Impl::post_program);
   add(http::verb::get, "/api/programs/{id}", &Impl::get_program);

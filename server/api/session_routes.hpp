@@ -36,6 +36,7 @@ struct SessionApiOptions {
 //   GET    /api/sessions/{id}/events
 //   GET    /api/sessions/{id}/samples?from=&to=&fields=&max_points=   min/max decimated
 //   GET    /api/sessions/{id}/export.csv?from=&to=&fields=            streamed (chunked)
+//   GET    /api/sessions/{id}/export.mcap?from=&to=&fields=           streamed (mcap_export_route)
 //   PATCH  /api/sessions/{id}        {"notes": text}                   operator
 //   DELETE /api/sessions/{id}                                          operator; 409 if running
 //   GET    /api/programs, GET /api/programs/{id}

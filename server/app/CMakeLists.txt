@@ -14,7 +14,7 @@ add_executable(krhr
 target_include_directories(krhr PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr PRIVATE krhr_build_flags krhr_kinematics krhr_config krhr_canopen
                                    krhr_station krhr_sim_config krhr_controller_config)
-target_link_libraries(krhr PRIVATE krhr_store krhr_server)
+target_link_libraries(krhr PRIVATE krhr_store krhr_export krhr_server)
 set_target_properties(krhr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS krhr RUNTIME DESTINATION bin)
 # Data files next to the binary's prefix: <prefix>/share/krhr/{web,schema,config}, where

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "server/app/commands.hpp"
+#include "server/export/session_mcap.hpp"
 #include "server/store/database_path.hpp"
 #include "server/store/session_report.hpp"
 #include "server/store/session_store.hpp"
@@ -19,11 +20,15 @@ namespace {
 constexpr const char* kSessionsUsage =
     "usage: krhr sessions list [--page N] [--per-page N] [--db FILE]\n"
     "       krhr sessions show ID [--db FILE]\n"
-    "       krhr sessions export ID [--csv FILE] [--from S] [--to S] [--fields LIST] [--db FILE]\n"
+    "       krhr sessions export ID [--csv FILE | --mcap FILE] [--from S] [--to S] [--fields "
+    "LIST]\n"
+    "                               [--db FILE]\n"
     "\n"
     "list     the sessions, newest first, 20 to a page\n"
     "show     one session: what ran, how it ended, its events\n"
-    "export   its samples as CSV (header with units, full precision) to stdout or --csv FILE\n"
+    "export   its samples as CSV (header with units, full precision) to stdout or --csv FILE,\n"
+    "         or the session as MCAP (samples, events, parameter changes; for Foxglove,\n"
+    "         PlotJuggler, the mcap CLI) to --mcap FILE\n"
     "\n"
     "options:\n"
     "  --db FILE       the store (default: $XDG_DATA_HOME/krhr/krhr.db or\n"
@@ -31,6 +36,7 @@ constexpr const char* kSessionsUsage =
     "  --page N        page of the list, from 1\n"
     "  --per-page N    sessions per page, 1..1000\n"
     "  --csv FILE      write the CSV to FILE instead of stdout\n"
+    "  --mcap FILE     write an MCAP file (zstd chunks, indexed) to FILE\n"
     "  --from S, --to S  time range in seconds since the session started (default: all)\n"
     "  --fields LIST   comma-separated groups: p, q, theta, theta_dot, torque, gripper, beta,\n"
     "                  margins, timing, mode (default: all)\n"
@@ -41,6 +47,7 @@ struct Options {
   std::optional<std::int64_t> id;
   std::optional<std::filesystem::path> db;
   std::optional<std::filesystem::path> csv;
+  std::optional<std::filesystem::path> mcap;
   int page = 1;
   int per_page = 20;
   double from_t = -std::numeric_limits<double>::infinity();
@@ -97,6 +104,8 @@ Options parse(std::span<const std::string_view> args) {
       o.db = std::filesystem::path(std::string(value()));
     } else if (a == "--csv") {
       o.csv = std::filesystem::path(std::string(value()));
+    } else if (a == "--mcap") {
+      o.mcap = std::filesystem::path(std::string(value()));
     } else if (a == "--page") {
       o.page = static_cast<int>(parse_integer("--page", value(), 1, 1'000'000));
     } else if (a == "--per-page") {
@@ -123,6 +132,10 @@ Options parse(std::span<const std::string_view> args) {
   }
   if (o.action != "list" && !o.id) throw UsageError{o.action + " needs a session ID"};
   if (o.action == "list" && o.id) throw UsageError{"list takes no session ID"};
+  if (o.csv && o.mcap) throw UsageError{"--csv and --mcap: one export at a time"};
+  if ((o.csv || o.mcap) && o.action != "export") {
+    throw UsageError{std::string(o.csv ? "--csv" : "--mcap") + " belongs to export"};
+  }
   return o;
 }
 
@@ -157,6 +170,18 @@ int run_sessions(std::span<const std::string_view> args) {
   } else if (o.action == "show") {
     const auto details = sessions.session(*o.id);
     store::write_session_details(std::cout, details, sessions.events(*o.id));
+  } else if (o.mcap) {
+    std::ofstream out(*o.mcap, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + o.mcap->string());
+    try {
+      exporting::write_session_mcap(sessions, {*o.id, o.from_t, o.to_t, o.fields}, out);
+      out.close();
+      if (!out) throw std::runtime_error("writing " + o.mcap->string() + " failed");
+    } catch (...) {
+      out.close();
+      std::filesystem::remove(*o.mcap);  // no half-written file left behind
+      throw;
+    }
   } else if (o.csv) {
     std::ofstream out(*o.csv, std::ios::binary);
     if (!out) throw std::runtime_error("cannot write " + o.csv->string());

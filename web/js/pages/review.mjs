@@ -1,6 +1,6 @@
 // Review: the recorded sessions, a session's stacked plots with a shared cursor and zoom, mode
-// bands and event markers, the 3D robot at the cursor's instant, the events, notes, CSV export of
-// the visible range and a second session overlaid (aligned at the starts).
+// bands and event markers, the 3D robot at the cursor's instant, the events, notes, CSV and MCAP
+// export of the visible range and a second session overlaid (aligned at the starts).
 // A review link (#review?session=3&t=12.5) opens the same view at the same instant.
 import { confirmDialog } from '../confirm_dialog.mjs';
 import { esc, mount, setHidden, setText } from '../dom.mjs';
@@ -48,6 +48,7 @@ export class ReviewPage {
               <span class="right">
                 <label class="inline">compare with <select data-ref="compare"><option value="">–</option></select></label>
                 <button type="button" class="small" data-ref="export" title="CSV of the visible time range">Export CSV</button>
+                <button type="button" class="small" data-ref="exportMcap" title="MCAP of the visible time range (samples, events, parameter changes): opens in Foxglove and PlotJuggler">Export MCAP</button>
                 <button type="button" class="small" data-ref="zoomOut" title="show the whole session (or double-click a plot)">Whole session</button>
               </span></div>
             <div class="row muted" data-ref="facts"></div>
@@ -96,7 +97,8 @@ export class ReviewPage {
     });
     r.eventKind.addEventListener('change', () => this.#renderEvents());
     r.compare.addEventListener('change', () => this.#loadCompare(r.compare.value ? Number(r.compare.value) : null));
-    r.export.addEventListener('click', () => this.#export());
+    r.export.addEventListener('click', () => this.#export('csv'));
+    r.exportMcap.addEventListener('click', () => this.#export('mcap'));
     r.zoomOut.addEventListener('click', () => this.#zoomTo(null, null));
     r.saveNotes.addEventListener('click', () => this.#saveNotes());
     r.delete.addEventListener('click', () => this.#delete());
@@ -369,10 +371,11 @@ export class ReviewPage {
       cell('gripper', mm(gripper.opening), 'mm') + cell('platform', fmtNum(at('platform_inv_cond')), '') + cell('mode', esc(mode), '');
   }
 
-  #export() {
+  #export(format) {
     if (!this.main) return;
     const range = this.plots.range;
-    const q = new URLSearchParams({ fields: FIELDS });
+    // CSV: the plotted fields; MCAP: everything (its channels are picked in the viewer).
+    const q = new URLSearchParams(format === 'csv' ? { fields: FIELDS } : {});
     let suffix = '';
     if (range) {
       const from = this.main.t0 + Math.max(0, range.min), to = this.main.t0 + range.max;
@@ -381,8 +384,8 @@ export class ReviewPage {
       suffix = `_${from.toFixed(1)}-${to.toFixed(1)}s`;
     }
     const a = document.createElement('a');
-    a.href = `/api/sessions/${this.sessionId}/export.csv?${q}`;
-    a.download = `krhr-session-${this.sessionId}${suffix}.csv`;
+    a.href = `/api/sessions/${this.sessionId}/export.${format}?${q}`;
+    a.download = `krhr-session-${this.sessionId}${suffix}.${format}`;
     document.body.append(a);
     a.click();
     a.remove();
