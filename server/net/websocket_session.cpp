@@ -1,7 +1,6 @@
 #include "server/net/websocket_session.hpp"
 
 #include <array>
-#include <charconv>
 
 #include "server/api/command_parser.hpp"
 #include "server/api/messages.hpp"
@@ -101,11 +100,7 @@ void WebSocketSession::reply_error(std::string code, std::string message) {
 }
 
 void WebSocketSession::note_abuse() {
-  const auto now = std::chrono::steady_clock::now();
-  abuse_.push_back(now);
-  while (!abuse_.empty() && now - abuse_.front() > kAbuseWindow)
-    abuse_.pop_front();
-  if (abuse_.size() > kAbuseLimit && !closing_) {
+  if (abuse_.note() && !closing_) {
     closing_ = true;
     ws_.async_close(
         websocket::close_reason(websocket::close_code::policy_error, "too many malformed messages"),
@@ -149,22 +144,10 @@ void WebSocketSession::enqueue(std::shared_ptr<const std::string> message) {
 
 void WebSocketSession::on_control(websocket::frame_type kind, beast::string_view payload) {
   if (kind != websocket::frame_type::pong) return;
-  // Our pings carry the number of states written before them. Anything else (an empty
-  // keep-alive pong, an unsolicited one, a number we never sent) confirms nothing.
-  std::uint64_t n = 0;
-  const char* end = payload.data() + payload.size();
-  const auto [ptr, ec] = std::from_chars(payload.data(), end, n);
-  if (payload.empty() || ec != std::errc() || ptr != end) return;
-  if (n <= states_confirmed_ || n > states_pinged_) return;
-  states_confirmed_ = n;
   // Inside the read operation: start the write (a waiting state) from a fresh handler.
-  if (state_slot_) net::post(ws_.get_executor(), [self = shared_from_this()] { self->do_write(); });
-}
-
-bool WebSocketSession::ping_due() const noexcept {
-  if (states_written_ == states_pinged_) return false;  // the latest ping covers every state
-  return states_written_ - states_pinged_ >= kPingEveryStates ||
-         states_written_ - states_confirmed_ >= kStateWindow;
+  if (flow_.on_pong(std::string_view(payload.data(), payload.size())) && state_slot_) {
+    net::post(ws_.get_executor(), [self = shared_from_this()] { self->do_write(); });
+  }
 }
 
 void WebSocketSession::do_write() {
@@ -177,24 +160,18 @@ void WebSocketSession::do_write() {
     queue_.pop_front();
     writing_ = true;
     ws_.async_write(net::buffer(*writing_message_), std::move(done));
-  } else if (ping_due()) {
+  } else if (flow_.ping_due()) {
     // Behind every state written so far: its pong proves the client has read them all.
-    states_pinged_ = states_written_;
-    std::array<char, 24> digits{};
-    const auto r = std::to_chars(digits.data(), digits.data() + digits.size(), states_pinged_);
-    // (const char*: with a char* the overload taking a string-like and a position would win)
-    const char* first = digits.data();
-    ping_payload_.assign(first, static_cast<std::size_t>(r.ptr - first));
     writing_ = true;
-    ws_.async_ping(ping_payload_, [self](beast::error_code ec) { self->on_write(ec, 0); });
-  } else if (state_slot_ && states_written_ - states_confirmed_ < kStateWindow) {
+    ws_.async_ping(flow_.next_ping(), [self](beast::error_code ec) { self->on_write(ec, 0); });
+  } else if (state_slot_ && flow_.may_write()) {
     writing_state_ = std::move(state_slot_);
     state_slot_.reset();
     writing_suffix_ = state_suffix(dropped_.load());
     writing_ = true;
     const std::array<net::const_buffer, 2> buffers{net::buffer(*writing_state_),
                                                    net::buffer(writing_suffix_)};
-    ++states_written_;
+    flow_.wrote();
     states_sent_.fetch_add(1);
     ws_.async_write(buffers, std::move(done));
   }

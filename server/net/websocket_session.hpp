@@ -12,6 +12,8 @@
 
 #include "server/api/operator_lease.hpp"
 #include "server/api/router.hpp"
+#include "server/net/abuse_window.hpp"
+#include "server/net/pong_flow_control.hpp"
 #include "server/net/session_host.hpp"
 
 namespace krhr::server {
@@ -26,28 +28,16 @@ namespace websocket = boost::beast::websocket;
 // bounded queue; telemetry waits in a latest-only slot: a newer state replaces an unwritten
 // one and counts as `dropped` for this client.
 //
-// Flow control of telemetry by WebSocket ping/pong. The latest-only slot alone is not enough:
-// the kernel's socket buffers (ours, and the client's receive buffer, which Linux autotunes to
-// megabytes) are a queue too, and would hold seconds of stale states for a client that stopped
-// reading. So every few states the session writes a ping whose payload is the number of states
-// written before it; a client answers a ping only once it has read everything before it, so the
-// pong's number is how many states the client has consumed. A state is written only while fewer
-// than kStateWindow states are unconfirmed; beyond that the slot keeps the latest (the rest are
-// dropped) until a pong confirms progress. A client that stops reading therefore holds at most
-// kStateWindow stale states in the pipe, and as soon as it reads them and answers the ping behind
-// them it gets the current state. Every standard client answers pings, so nothing is asked of
-// the client; the window covers many round trips of a healthy client at 500 Hz, so it never
-// throttles one. (A browser answers in its network stack even while the page's script is busy,
-// until its own buffer is full: Chromium queues about 180 kB, ~56 states, on top of the window.)
+// Telemetry is flow-controlled by WebSocket ping/pong (PongFlowControl): a client that stops
+// reading holds at most kStateWindow stale states in the pipe and gets the current state as
+// soon as it reads again. (A browser answers pings in its network stack even while the page's
+// script is busy, until its own buffer is full: Chromium queues about 180 kB, ~56 states, on top
+// of the window.)
 class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
  public:
   static constexpr std::size_t kMaxQueuedMessages = 256;
-  static constexpr std::size_t kAbuseLimit = 50;  // malformed messages per window: then close
-  static constexpr std::chrono::seconds kAbuseWindow{10};
-  // Telemetry flow control: states written but not yet confirmed by a pong, at most; a ping
-  // follows every kPingEveryStates states (and whenever the window is full).
-  static constexpr std::uint64_t kStateWindow = 16;
-  static constexpr std::uint64_t kPingEveryStates = 4;
+  // Telemetry flow control: states written but not yet confirmed by a pong, at most.
+  static constexpr std::uint64_t kStateWindow = PongFlowControl::kWindow;
 
   WebSocketSession(beast::tcp_stream&& stream, SessionHost& host, ClientId id, bool has_token,
                    std::string remote);
@@ -79,7 +69,6 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   void enqueue(std::shared_ptr<const std::string> message);
   void on_control(websocket::frame_type kind, beast::string_view payload);
   void do_write();
-  [[nodiscard]] bool ping_due() const noexcept;
   void on_write(beast::error_code ec, std::size_t bytes);
   void fail(beast::error_code ec);
 
@@ -100,11 +89,8 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   bool writing_ = false;
   bool closing_ = false;
   bool closed_ = false;
-  std::deque<std::chrono::steady_clock::time_point> abuse_;
-  std::uint64_t states_written_ = 0;    // states handed to the socket
-  std::uint64_t states_confirmed_ = 0;  // of those, read by the client (the latest pong)
-  std::uint64_t states_pinged_ = 0;     // the count carried by the latest ping
-  websocket::ping_data ping_payload_;
+  AbuseWindow abuse_;
+  PongFlowControl flow_;
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> states_sent_{0};
   std::atomic<std::uint64_t> queue_dropped_{0};
