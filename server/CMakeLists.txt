@@ -15,6 +15,8 @@ add_library(krhr_server STATIC
   api/router.cpp
   api/session_routes.cpp
   api/token.cpp
+  net/foxglove_hub.cpp
+  net/foxglove_session.cpp
   net/http_session.cpp
   net/listener.cpp
   net/origin_policy.cpp

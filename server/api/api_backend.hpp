@@ -33,7 +33,10 @@ struct ServerCounters {
   std::uint64_t command_errors = 0;  // commands answered with an error
   std::uint64_t command_timeouts = 0;
   std::uint64_t http_requests = 0;
-  double io_cpu_s = 0;  // CPU time of the io threads since start
+  double io_cpu_s = 0;                        // CPU time of the io threads since start
+  std::uint64_t foxglove_clients = 0;         // connected to /foxglove
+  std::uint64_t foxglove_messages_sent = 0;   // Message Data written, all Foxglove clients
+  std::uint64_t foxglove_frames_dropped = 0;  // telemetry ticks replaced before written
 };
 
 // What the REST handlers need from the server (the seam that keeps them testable).

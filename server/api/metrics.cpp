@@ -84,6 +84,14 @@ std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c)
   w.metric("krhr_telemetry_dropped_total", "counter",
            "State messages skipped because a client was not reading fast enough.",
            static_cast<double>(c.states_dropped));
+  w.metric("krhr_foxglove_clients", "gauge", "Foxglove WebSocket clients connected (/foxglove).",
+           static_cast<double>(c.foxglove_clients));
+  w.metric("krhr_foxglove_messages_sent_total", "counter",
+           "Message Data written to Foxglove clients.",
+           static_cast<double>(c.foxglove_messages_sent));
+  w.metric("krhr_foxglove_dropped_total", "counter",
+           "Telemetry ticks skipped because a Foxglove client was not reading fast enough.",
+           static_cast<double>(c.foxglove_frames_dropped));
   w.metric("krhr_commands_total", "counter", "Commands received (WebSocket and REST).",
            static_cast<double>(c.commands));
   w.metric("krhr_command_errors_total", "counter", "Commands answered with an error.",

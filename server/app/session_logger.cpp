@@ -1,6 +1,7 @@
 #include "server/app/session_logger.hpp"
 
 #include "control/rt/event.hpp"
+#include "server/store/utc_time.hpp"
 
 namespace krhr::app {
 
@@ -8,6 +9,7 @@ SessionLogger::SessionLogger(const std::filesystem::path& db_path, rt::StationCh
                              const std::string& config_json, double sample_rate_hz, double log_hz)
     : path_(db_path), channels_(channels), store_(db_path) {
   id_ = store_.begin_session(KRHR_VERSION, config_json, sample_rate_hz);
+  started_unix_ns_ = store::unix_ns_of_utc_iso8601(store_.session(id_).started_at).value_or(0);
   store::WriterOptions options;
   options.log_hz = log_hz;
   writer_ = std::make_unique<store::SessionWriter>(path_, id_, channels.samples,

@@ -45,6 +45,9 @@ class SessionLogger {
   void record_server_line(std::string_view line);
 
   [[nodiscard]] std::int64_t session_id() const noexcept { return id_; }
+  // When the session started (its `started_at`), in ns since the Unix epoch: the clock of the
+  // session's MCAP export and of the live Foxglove stream.
+  [[nodiscard]] std::int64_t started_unix_ns() const noexcept { return started_unix_ns_; }
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
   [[nodiscard]] store::SessionWriter& writer() noexcept { return *writer_; }
 
@@ -53,6 +56,7 @@ class SessionLogger {
   rt::StationChannels& channels_;
   store::SessionStore store_;
   std::int64_t id_ = 0;
+  std::int64_t started_unix_ns_ = 0;
   std::unique_ptr<store::SessionWriter> writer_;
   bool finished_ = false;
 };

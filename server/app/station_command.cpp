@@ -147,6 +147,7 @@ int run_station(std::span<const std::string_view> args) {
   server::ServerConfig server_config = server_config_from(options);
   server::StoreProgramRepository programs(db_path);
   server_config.programs = &programs;
+  server_config.session_start_unix_ns = logger.started_unix_ns();
   server_config.log = [&logger](std::string_view line) {
     std::cerr << "krhr: " << line << "\n";
     logger.record_server_line(line);

@@ -6,6 +6,7 @@
 #include <boost/beast/websocket.hpp>
 
 #include "server/api/rest_api.hpp"
+#include "server/net/foxglove_session.hpp"
 #include "server/net/static_files.hpp"
 #include "server/net/websocket_session.hpp"
 
@@ -76,6 +77,7 @@ void HttpSession::handle(HttpRequest&& req) {
   const std::string_view path =
       target_path(std::string_view(req.target().data(), req.target().size()));
   if (boost::beast::websocket::is_upgrade(req)) {
+    if (path == "/foxglove") return upgrade_foxglove(std::move(req));
     if (path != "/ws") return write(plain(req, http::status::not_found, "Not Found"));
     return upgrade(std::move(req));
   }
@@ -97,9 +99,9 @@ void HttpSession::handle(HttpRequest&& req) {
     res.set(http::field::allow, route.allow);
     return write(std::move(res));
   }
-  if (path == "/ws") {
-    return write(
-        plain(req, http::status::upgrade_required, "Upgrade Required: /ws is a WebSocket"));
+  if (path == "/ws" || path == "/foxglove") {
+    return write(plain(req, http::status::upgrade_required,
+                       "Upgrade Required: " + std::string(path) + " is a WebSocket"));
   }
   if (path.starts_with("/api/")) {
     return write(json_error(req, http::status::not_found, "not_found", "",
@@ -108,22 +110,44 @@ void HttpSession::handle(HttpRequest&& req) {
   serve_static(req);
 }
 
-void HttpSession::upgrade(HttpRequest&& req) {
-  const OriginPolicy& policy = host_.origin_policy();
+bool HttpSession::origin_ok(const HttpRequest& req) {
   const auto origin = req.find(http::field::origin);
   const std::string_view origin_value = header(req, http::field::origin);
-  if (!origin_allowed(policy, origin_value, origin != req.end(), header(req, http::field::host))) {
-    return write(plain(req, http::status::forbidden,
-                       "Forbidden: origin '" + std::string(origin_value) + "' is not allowed"));
+  if (origin_allowed(host_.origin_policy(), origin_value, origin != req.end(),
+                     header(req, http::field::host))) {
+    return true;
   }
-  const std::string target(req.target().data(), req.target().size());
-  const bool has_token = host_.operator_token(query_value(target, "token"));
+  write(plain(req, http::status::forbidden,
+              "Forbidden: origin '" + std::string(origin_value) + "' is not allowed"));
+  return false;
+}
+
+std::string HttpSession::remote() const {
   beast::error_code ec;
   const auto endpoint = stream_.socket().remote_endpoint(ec);
-  std::string remote = ec ? std::string("?")
-                          : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+  return ec ? std::string("?")
+            : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+
+void HttpSession::upgrade(HttpRequest&& req) {
+  if (!origin_ok(req)) return;
+  const std::string target(req.target().data(), req.target().size());
+  const bool has_token = host_.operator_token(query_value(target, "token"));
   std::make_shared<WebSocketSession>(std::move(stream_), host_, g_next_client.fetch_add(1),
-                                     has_token, std::move(remote))
+                                     has_token, remote())
+      ->run(std::move(req));
+}
+
+// /foxglove: a viewer whatever the token (it streams, never commands), so none is needed.
+void HttpSession::upgrade_foxglove(HttpRequest&& req) {
+  if (!origin_ok(req)) return;
+  if (!FoxgloveSession::offers_subprotocol(header(req, http::field::sec_websocket_protocol))) {
+    return write(plain(req, http::status::bad_request,
+                       "Bad Request: /foxglove speaks the WebSocket subprotocol " +
+                           std::string(FoxgloveSession::kSubprotocol) +
+                           " (Sec-WebSocket-Protocol)"));
+  }
+  std::make_shared<FoxgloveSession>(std::move(stream_), host_.foxglove_hub(), remote())
       ->run(std::move(req));
 }
 

@@ -15,7 +15,8 @@ namespace beast = boost::beast;
 
 // One HTTP connection: reads requests one at a time (bounded header and body, a timeout per
 // request), answers REST routes, static files, or hands a WebSocket upgrade of /ws to a
-// WebSocketSession after checking Host and Origin. Keep-alive as the client asks.
+// WebSocketSession (of /foxglove to a FoxgloveSession) after checking Host and Origin.
+// Keep-alive as the client asks.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
   static constexpr std::size_t kBodyLimit = 64 * 1024;
@@ -30,6 +31,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void on_read(beast::error_code ec, std::size_t bytes);
   void handle(HttpRequest&& req);
   void upgrade(HttpRequest&& req);
+  void upgrade_foxglove(HttpRequest&& req);
+  // The Origin check of a WebSocket upgrade; false: answered 403.
+  bool origin_ok(const HttpRequest& req);
+  [[nodiscard]] std::string remote() const;
   void serve_static(const HttpRequest& req);
   template <class Body>
   void write(http::response<Body>&& res);

@@ -9,6 +9,7 @@
 
 namespace krhr::server {
 
+class FoxgloveHub;
 class WebSocketSession;
 
 // What the HTTP and WebSocket sessions need from the server that owns them. Called from io
@@ -30,6 +31,9 @@ class SessionHost {
   virtual void on_ws_message(const std::shared_ptr<WebSocketSession>& s, std::string_view text) = 0;
   // The connection ended (called once, on the session's strand).
   virtual void on_ws_close(WebSocketSession& s) = 0;
+
+  // The live Foxglove stream, for /foxglove upgrades.
+  [[nodiscard]] virtual FoxgloveHub& foxglove_hub() = 0;
 };
 
 }  // namespace krhr::server

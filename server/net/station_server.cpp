@@ -17,6 +17,8 @@
 #include "server/api/messages.hpp"
 #include "server/api/rest_api.hpp"
 #include "server/api/token.hpp"
+#include "server/net/foxglove_hub.hpp"
+#include "server/net/foxglove_session.hpp"
 #include "server/net/listener.hpp"
 #include "server/net/websocket_session.hpp"
 
@@ -64,6 +66,10 @@ StationServer::StationServer(rt::Station& station, ServerConfig config)
   teach.broadcast = [this](const std::string& message) { broadcast(message); };
   teach.programs = config_.programs;
   teach_ = std::make_unique<TeachSession>(std::move(teach));
+  foxglove_ = std::make_unique<FoxgloveHub>(config_.session_start_unix_ns.value_or(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::system_clock::now().time_since_epoch())
+          .count()));
   if (!(config_.telemetry_hz >= 1 && config_.telemetry_hz <= 500)) {
     throw std::invalid_argument("server: telemetry rate " + std::to_string(config_.telemetry_hz) +
                                 " Hz outside 1..500");
@@ -137,6 +143,7 @@ void StationServer::stop() {
   listener_->stop();
   for (const auto& s : sessions())
     s->close(websocket::close_code::going_away, "server stopping");
+  foxglove_->close_all();
   // Give the close frames a moment; a client that does not answer is cut off.
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ioc_.stop();
@@ -390,6 +397,9 @@ ServerCounters StationServer::counters() const {
   c.command_timeouts = command_timeouts_.load();
   c.http_requests = http_requests_.load();
   c.io_cpu_s = io_cpu_seconds();
+  c.foxglove_clients = foxglove_->clients();
+  c.foxglove_messages_sent = foxglove_->messages_sent();
+  c.foxglove_frames_dropped = foxglove_->frames_dropped();
   return c;
 }
 
@@ -419,10 +429,12 @@ void StationServer::schedule_telemetry() {
 }
 
 void StationServer::on_telemetry() {
+  const rt::StateSnapshot state = channels_.state.load();
+  foxglove_->publish_state(state);
   const auto clients = sessions();
   if (clients.empty()) return;
   // Encoded once per tick, shared by every client (each adds only its `dropped` suffix).
-  const auto body = std::make_shared<const std::string>(encode_state_open(channels_.state.load()));
+  const auto body = std::make_shared<const std::string>(encode_state_open(state));
   for (const auto& s : clients)
     s->send_state(body);
 }
@@ -448,6 +460,7 @@ void StationServer::on_poll() {
         params_[*id] = e.new_value;
       }
     }
+    foxglove_->publish_event(e);
     if (clients.empty()) clients = sessions();
     const auto message = std::make_shared<const std::string>(encode_event(e));
     for (const auto& s : clients)

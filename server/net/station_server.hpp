@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -29,6 +30,7 @@
 
 namespace krhr::server {
 
+class FoxgloveHub;
 class Listener;
 class WebSocketSession;
 
@@ -44,15 +46,19 @@ struct ServerConfig {
   int send_buffer_bytes = 8 * 1024;  // SO_SNDBUF of every connection (the kernel doubles it)
   std::chrono::milliseconds command_timeout{1000};
   std::chrono::milliseconds result_poll{2};
+  // Start of the recorded session (ns since the Unix epoch): the clock of the Foxglove stream,
+  // the same as the session's MCAP export. Empty: the server's start.
+  std::optional<std::int64_t> session_start_unix_ns;
   // Taught programs are saved and loaded here (null: save/load refused).
   ProgramRepository* programs = nullptr;
   // Lease changes and other operator actions, one line each. Default: standard error.
   std::function<void(std::string_view)> log;
 };
 
-// The operator station server: one port for HTTP (REST, static files, /metrics) and the
-// WebSocket /ws, on its own io_context and threads. It reads the station's latest state and
-// posts validated commands through StationChannels; it never calls into the control thread.
+// The operator station server: one port for HTTP (REST, static files, /metrics), the
+// WebSocket /ws and the Foxglove WebSocket stream /foxglove, on its own io_context and threads. It
+// reads the station's latest state and posts validated commands through StationChannels; it never
+// calls into the control thread.
 //
 // Construct it before station.start() (it reads the controller's initial parameters), start()
 // it after, stop() it before station.shutdown().
@@ -98,6 +104,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   std::string on_ws_open(const std::shared_ptr<WebSocketSession>& s) override;
   void on_ws_message(const std::shared_ptr<WebSocketSession>& s, std::string_view text) override;
   void on_ws_close(WebSocketSession& s) override;
+  FoxgloveHub& foxglove_hub() override { return *foxglove_; }
 
   // ApiBackend
   rt::StateSnapshot latest_state() const override;
@@ -130,6 +137,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   const double grip_max_m_;
   Router router_;
   std::unique_ptr<TeachSession> teach_;
+  std::unique_ptr<FoxgloveHub> foxglove_;
 
   boost::asio::io_context ioc_;
   boost::asio::strand<boost::asio::io_context::executor_type> hub_;

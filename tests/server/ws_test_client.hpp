@@ -115,6 +115,7 @@ class WsClient {
   }
 
   [[nodiscard]] bool closed() const noexcept { return closed_; }
+  [[nodiscard]] const websocket::response_type& response() const noexcept { return response_; }
   [[nodiscard]] websocket::close_reason close_reason() const { return ws_.reason(); }
   [[nodiscard]] beast::error_code last_error() const { return read_ec_; }
   websocket::stream<beast::tcp_stream>& stream() { return ws_; }
