@@ -83,8 +83,8 @@ JsonText& JsonText::key(std::string_view name) {
   return *this;
 }
 
-JsonText& JsonText::number(double v) {
-  if (!std::isfinite(v)) return null();
+template <typename T>
+JsonText& JsonText::write_chars(T v) {
   before_value();
   char text[32];
   const auto r = std::to_chars(text, text + sizeof text, v);
@@ -92,20 +92,16 @@ JsonText& JsonText::number(double v) {
   return *this;
 }
 
+JsonText& JsonText::number(double v) {
+  return std::isfinite(v) ? write_chars(v) : null();
+}
+
 JsonText& JsonText::integer(std::int64_t v) {
-  before_value();
-  char text[24];
-  const auto r = std::to_chars(text, text + sizeof text, v);
-  out_.append(text, r.ptr);
-  return *this;
+  return write_chars(v);
 }
 
 JsonText& JsonText::unsigned_integer(std::uint64_t v) {
-  before_value();
-  char text[24];
-  const auto r = std::to_chars(text, text + sizeof text, v);
-  out_.append(text, r.ptr);
-  return *this;
+  return write_chars(v);
 }
 
 JsonText& JsonText::string(std::string_view s) {

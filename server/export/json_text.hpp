@@ -29,6 +29,9 @@ class JsonText {
 
  private:
   void before_value();
+  // The shortest text of a number that reads back as the same value (std::to_chars).
+  template <typename T>
+  JsonText& write_chars(T v);
 
   std::string& out_;
   bool first_ = true;       // nothing written yet at this level

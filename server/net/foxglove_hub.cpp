@@ -124,22 +124,23 @@ std::size_t FoxgloveHub::clients() const {
   return sessions_.size();
 }
 
-std::uint64_t FoxgloveHub::messages_sent() const {
-  const std::lock_guard lock(mutex_);
-  std::uint64_t n = closed_messages_sent_;
+template <typename Count>
+std::uint64_t FoxgloveHub::total(std::uint64_t closed, Count count) const {
+  std::uint64_t n = closed;
   for (const auto& [key, weak] : sessions_) {
-    if (const auto s = weak.lock()) n += s->messages_sent();
+    if (const auto s = weak.lock()) n += (s.get()->*count)();
   }
   return n;
 }
 
+std::uint64_t FoxgloveHub::messages_sent() const {
+  const std::lock_guard lock(mutex_);
+  return total(closed_messages_sent_, &FoxgloveSession::messages_sent);
+}
+
 std::uint64_t FoxgloveHub::frames_dropped() const {
   const std::lock_guard lock(mutex_);
-  std::uint64_t n = closed_frames_dropped_;
-  for (const auto& [key, weak] : sessions_) {
-    if (const auto s = weak.lock()) n += s->frames_dropped();
-  }
-  return n;
+  return total(closed_frames_dropped_, &FoxgloveSession::frames_dropped);
 }
 
 }  // namespace krhr::server

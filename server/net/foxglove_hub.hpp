@@ -63,6 +63,9 @@ class FoxgloveHub {
  private:
   [[nodiscard]] std::vector<std::shared_ptr<FoxgloveSession>> subscribers() const;
   [[nodiscard]] std::shared_ptr<FoxgloveBatch> batch(std::uint64_t time_ns);
+  // `closed` plus `count` of every open session (mutex_ held).
+  template <typename Count>
+  [[nodiscard]] std::uint64_t total(std::uint64_t closed, Count count) const;
 
   const std::int64_t start_ns_;
   exporting::ChannelSet channels_;

@@ -9,6 +9,7 @@
 
 #include "server/export/mcap/crc32.hpp"
 #include "server/export/mcap/records.hpp"
+#include "tests/export/mcap_test_reader.hpp"
 
 namespace krhr::mcap {
 namespace {
@@ -45,17 +46,6 @@ std::string bytes_of(const R& r) {
   return out;
 }
 
-// CRC-32 bit by bit from its definition, to check the table-driven one on arbitrary data.
-std::uint32_t crc32_bitwise(const std::string& data) {
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (const char ch : data) {
-    c ^= static_cast<unsigned char>(ch);
-    for (int k = 0; k < 8; ++k)
-      c = (c & 1u) != 0 ? (c >> 1) ^ 0xEDB88320u : c >> 1;
-  }
-  return ~c;
-}
-
 TEST(McapCrc32, MatchesThePublishedCheckValues) {
   EXPECT_EQ(Crc32::of(""), 0x00000000u);
   EXPECT_EQ(Crc32::of("a"), 0xE8B7BE43u);
@@ -72,7 +62,7 @@ TEST(McapCrc32, PiecewiseUpdatesEqualOneUpdateAndTheBitwiseDefinition) {
     Crc32 crc;
     crc.update(std::string_view(data).substr(0, split));
     crc.update(std::string_view(data).substr(split));
-    EXPECT_EQ(crc.value(), crc32_bitwise(data)) << "split at " << split;
+    EXPECT_EQ(crc.value(), test::crc32_reference(data)) << "split at " << split;
   }
 }
 

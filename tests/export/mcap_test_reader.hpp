@@ -16,6 +16,7 @@
 
 namespace krhr::mcap::test {
 
+// CRC-32 bit by bit from its definition (reflected 0xEDB88320, initial and final 0xFFFFFFFF).
 inline std::uint32_t crc32_reference(std::string_view data) {
   std::uint32_t c = 0xFFFFFFFFu;
   for (const char ch : data) {
