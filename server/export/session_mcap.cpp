@@ -40,7 +40,7 @@ mcap::WriterOptions default_mcap_options() {
   mcap::WriterOptions o;
   o.library = "krhr " KRHR_VERSION;
   o.chunk_bytes = 1024 * 1024;
-  o.zstd_level = 3;
+  o.zstd_level = 1;  // measured on recorded sessions: faster than 3 and 9, and no larger (bench)
   return o;
 }
 

@@ -24,7 +24,7 @@ struct McapExportRequest {
   std::vector<std::string> fields;
 };
 
-// Writer settings of the export: zstd level 3, 1 MiB chunks (about 2 s of samples at 250 Hz).
+// Writer settings of the export: zstd level 1, 1 MiB chunks (about 2 s of samples at 250 Hz).
 [[nodiscard]] mcap::WriterOptions default_mcap_options();
 
 // A session as an MCAP file (https://mcap.dev/spec), produced in pieces so that it can be
