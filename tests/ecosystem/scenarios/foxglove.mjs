@@ -118,7 +118,11 @@ export async function run({ krhr, onCleanup }) {
   healthy.close();
   fox.close();
 
-  // --- five subscribers: rate and server CPU ---
+  // --- five subscribers: rate and server CPU (beside the same station without them) ---
+  const idleCpu0 = await metric(station, 'krhr_server_cpu_seconds_total');
+  const idle0 = performance.now();
+  await sleep(3000);
+  const idleCpu = (await metric(station, 'krhr_server_cpu_seconds_total') - idleCpu0) / ((performance.now() - idle0) / 1000);
   const five = [];
   for (let i = 0; i < 5; i += 1) {
     const f = await connectFoxglove(station);
@@ -136,6 +140,6 @@ export async function run({ krhr, onCleanup }) {
   const wall = (performance.now() - w0) / 1000;
   const rates = five.map((f, i) => (f.count('/krhr/joints') - counts0[i]) / wall);
   const msgs = five.map((f, i) => (f.total - totals0[i]) / wall);
-  note(`5 subscribers (all 11 channels): ${rates.map((r) => r.toFixed(1)).join(', ')} ticks/s, ${msgs.map((r) => r.toFixed(0)).join(', ')} messages/s each; server io threads ${(100 * (cpu1 - cpu0) / wall).toFixed(1)} % of one core (the /ws operator client included)`);
+  note(`5 subscribers (all 11 channels): ${rates.map((r) => r.toFixed(1)).join(', ')} ticks/s, ${msgs.map((r) => r.toFixed(0)).join(', ')} messages/s each; server io threads ${(100 * (cpu1 - cpu0) / wall).toFixed(1)} % of one core, ${(100 * idleCpu).toFixed(1)} % without them (one /ws client either way)`);
   check(rates.every((r) => r > hz / 10), 'five subscribers all get the stream');
 }
