@@ -4,6 +4,8 @@ add_library(krhr_canopen STATIC
   bring_up.cpp
   bus_plan.cpp
   cia402_drive.cpp
+  drive_check.cpp
+  drive_scan.cpp
   drive_set.cpp
   emcy.cpp
   nmt.cpp
@@ -11,6 +13,7 @@ add_library(krhr_canopen STATIC
   sdo_abort.cpp
   sdo_client.cpp
   sdo_transfer.cpp
+  shut_down.cpp
   verified_write.cpp
 )
 target_include_directories(krhr_canopen PUBLIC ${PROJECT_SOURCE_DIR})

@@ -255,10 +255,12 @@ void DriveSet::handle_frame(std::size_t bus, const can::CanFrame& f, Phase phase
     }
     case kEmcyBase: {
       if (const auto emcy = decode_emcy(f)) {
+        fb.emcy_code = emcy->error_code;
         push(DriveEventKind::kEmcy, bus, drive, emcy->error_code, emcy->error_register,
              emcy_code_text(emcy->error_code));
       } else {
-        push(DriveEventKind::kMalformedFrame, bus, drive, f.id, f.dlc, "EMCY too short");
+        push(DriveEventKind::kMalformedFrame, bus, drive, f.id, f.dlc,
+             "EMCY not of 8 bytes (CiA 301): not trusted");
       }
       return;
     }

@@ -26,6 +26,7 @@ struct DriveFeedback {
   std::int32_t velocity_raw = 0;  // 0.001 rpm
   std::int16_t torque_permille = 0;
   std::uint16_t statusword = 0;
+  std::uint16_t emcy_code = 0;  // the latest EMCY's error code (0x0000: error reset, none)
   Cia402State state = Cia402State::kUnknown;
   NmtState nmt = NmtState::kUnknown;
 

@@ -68,18 +68,19 @@ constexpr CodeText kCodes[] = {
 };
 }  // namespace
 
+bool is_emcy_cob_id(const can::CanFrame& frame) noexcept {
+  return !frame.rtr && frame.id <= can::kMaxStandardId && function_code(frame.id) == kEmcyBase &&
+         is_valid_node_id(node_of(frame.id));
+}
+
 std::optional<Emcy> decode_emcy(const can::CanFrame& frame) noexcept {
-  if (frame.rtr || function_code(frame.id) != kEmcyBase || !is_valid_node_id(node_of(frame.id)) ||
-      frame.dlc < 3) {
-    return std::nullopt;
-  }
+  if (!is_emcy_cob_id(frame) || frame.dlc != kEmcyBytes) return std::nullopt;
   Emcy e;
   e.node_id = node_of(frame.id);
   e.error_code = load_le<std::uint16_t>(&frame.data[0]);
   e.error_register = frame.data[2];
-  for (std::size_t i = 0; i < e.manufacturer.size() && 3 + i < frame.dlc; ++i) {
+  for (std::size_t i = 0; i < e.manufacturer.size(); ++i)
     e.manufacturer[i] = frame.data[3 + i];
-  }
   return e;
 }
 

@@ -18,7 +18,14 @@ struct Emcy {
   std::array<std::uint8_t, 5> manufacturer{};
 };
 
-// Decodes an EMCY frame; nullopt when the frame is no EMCY (SYNC, wrong COB-ID, too short).
+// CiA 301 fixes the EMCY at 8 data bytes.
+inline constexpr std::uint8_t kEmcyBytes = 8;
+
+// True for a data frame on an EMCY COB-ID (0x081..0x0FF), whatever its length.
+[[nodiscard]] bool is_emcy_cob_id(const can::CanFrame& frame) noexcept;
+
+// Decodes an EMCY frame; nullopt when the frame is no EMCY (SYNC, wrong COB-ID) or not the 8
+// bytes CiA 301 prescribes: such a frame is reported by the caller, never trusted.
 [[nodiscard]] std::optional<Emcy> decode_emcy(const can::CanFrame& frame) noexcept;
 
 // Text of an error code: the exact CiA 301 / CiA 402 entry where known, else the text of its

@@ -9,6 +9,14 @@ namespace {
 constexpr std::uint32_t kAbortNoObject = 0x0602'0000u;
 constexpr std::uint32_t kAbortNoSubindex = 0x0609'0011u;
 
+// Writes a COB-ID and reads it back, comparing only what CiA 301 lets the host decide.
+void write_cob_id(SdoClient& sdo, std::uint16_t comm, std::uint32_t value,
+                  const std::string& what) {
+  sdo.write<std::uint32_t>(comm, od::kPdoCobId, value);
+  const auto read = sdo.read<std::uint32_t>(comm, od::kPdoCobId);
+  if (!cob_id_matches(value, read)) throw_mismatch(sdo, comm, od::kPdoCobId, value, read, what);
+}
+
 std::uint16_t communication_index_of(PdoDirection d, std::uint8_t number) {
   return static_cast<std::uint16_t>(
       (d == PdoDirection::kReceive ? od::kRpdoCommunication : od::kTpdoCommunication) + number - 1);
@@ -67,8 +75,11 @@ void configure_pdo(SdoClient& sdo, const PdoConfig& pdo) {
     throw ConfigMismatchError(sdo.describe(map, 0) + " (" + name + "): the mapping needs " +
                               std::to_string(pdo.data_bytes()) + " bytes, at most 8 allowed");
   }
-  write_verified<std::uint32_t>(sdo, comm, od::kPdoCobId, pdo.cob_id | od::kPdoCobIdInvalid,
-                                name + " COB-ID, disabled");
+  const auto present = sdo.read<std::uint32_t>(comm, od::kPdoCobId);
+  if ((present & od::kPdoCobIdInvalid) == 0 && !cob_id_matches(present, pdo.cob_id)) {
+    write_cob_id(sdo, comm, present | od::kPdoCobIdInvalid, name + " COB-ID, disabled as found");
+  }
+  write_cob_id(sdo, comm, pdo.cob_id | od::kPdoCobIdInvalid, name + " COB-ID, disabled");
   write_verified<std::uint8_t>(sdo, comm, od::kPdoTransmissionType, pdo.transmission_type,
                                name + " transmission type");
   if (pdo.direction == PdoDirection::kTransmit) {
@@ -82,7 +93,7 @@ void configure_pdo(SdoClient& sdo, const PdoConfig& pdo) {
   }
   write_verified<std::uint8_t>(sdo, map, 0, static_cast<std::uint8_t>(pdo.entries.size()),
                                name + " mapping count");
-  write_verified<std::uint32_t>(sdo, comm, od::kPdoCobId, pdo.cob_id, name + " COB-ID, enabled");
+  write_cob_id(sdo, comm, pdo.cob_id, name + " COB-ID, enabled");
 }
 
 bool disable_pdo(SdoClient& sdo, PdoDirection direction, std::uint8_t number) {
@@ -97,8 +108,7 @@ bool disable_pdo(SdoClient& sdo, PdoDirection direction, std::uint8_t number) {
   if ((cob_id & od::kPdoCobIdInvalid) != 0) return true;
   const std::string name =
       std::string(direction == PdoDirection::kReceive ? "RPDO" : "TPDO") + std::to_string(number);
-  write_verified<std::uint32_t>(sdo, comm, od::kPdoCobId, cob_id | od::kPdoCobIdInvalid,
-                                name + " COB-ID, disabled (unused)");
+  write_cob_id(sdo, comm, cob_id | od::kPdoCobIdInvalid, name + " COB-ID, disabled (unused)");
   return true;
 }
 

@@ -42,13 +42,23 @@ struct PdoConfig {
 // TPDO2: statusword 0x6041 u16 + torque actual 0x6077 i16, every `every_n_sync` SYNC.
 [[nodiscard]] PdoConfig tpdo2_config(std::uint8_t node_id, std::uint8_t every_n_sync);
 
-// The CiA 301 re-mapping procedure, every write read back: COB-ID with bit 31 (disabled),
+// The COB-ID bits a read-back must reproduce: bit 31 (PDO not valid), bit 29 (frame type) and
+// the 11-bit identifier. Bit 30 (TPDO: no RTR allowed; RPDO: reserved) and the 29-bit
+// identifier bits 11..28 (meaningless with an 11-bit frame) are the drive's to report.
+inline constexpr std::uint32_t kCobIdComparedBits = 0xA000'07FFu;
+[[nodiscard]] constexpr bool cob_id_matches(std::uint32_t written, std::uint32_t read) noexcept {
+  return ((written ^ read) & kCobIdComparedBits) == 0;
+}
+
+// The CiA 301 re-mapping procedure, every write read back: a valid PDO first disabled under its
+// present identifier (CiA 301 forbids changing it while valid), then the COB-ID with bit 31,
 // transmission type, inhibit time 0 (TPDO), mapping count 0, the entries, the count, COB-ID
 // enabled. Throws ConfigMismatchError (read-back differs) or SdoError.
 void configure_pdo(SdoClient& sdo, const PdoConfig& pdo);
 
 // Sets bit 31 of the PDO's COB-ID (read back) so it never loads the bus. A node without that
-// PDO (abort "object does not exist") is fine: returns false.
+// PDO (abort "object does not exist") is fine: returns false. A drive that enables its PDOs at
+// power-up (EPOS4: 4 RPDOs and 4 TPDOs) gets them switched off here.
 bool disable_pdo(SdoClient& sdo, PdoDirection direction, std::uint8_t number);
 
 }  // namespace krhr::canopen

@@ -1,5 +1,6 @@
 #include "control/canopen/sdo_client.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "control/canopen/cob_id.hpp"
@@ -50,9 +51,11 @@ std::string SdoClient::describe(std::uint16_t index, std::uint8_t subindex) cons
          format_object(index, subindex);
 }
 
-std::vector<std::uint8_t> SdoClient::upload(std::uint16_t index, std::uint8_t subindex) {
+std::vector<std::uint8_t> SdoClient::upload(std::uint16_t index, std::uint8_t subindex,
+                                            bool* size_known) {
   SdoTransfer transfer = SdoTransfer::upload(node_id_, index, subindex);
   run(transfer, "SDO upload");
+  if (size_known != nullptr) *size_known = transfer.segmented() || transfer.size_indicated();
   return transfer.data();
 }
 
@@ -77,6 +80,7 @@ void SdoClient::run(SdoTransfer& transfer, const char* what) {
     }
   };
 
+  if (keep_alive_) keep_alive_();
   send(first);
   std::chrono::nanoseconds deadline = clock_.now() + timeout_;
   for (;;) {
@@ -114,7 +118,12 @@ void SdoClient::run(SdoTransfer& transfer, const char* what) {
                " (" + std::string(sdo_abort_text(kAbortTimeout)) + ")",
            kAbortTimeout);
     }
-    (void)bus_.wait_readable(deadline - now);
+    std::chrono::nanoseconds wait = deadline - now;
+    if (keep_alive_) {
+      keep_alive_();
+      if (keep_alive_period_.count() > 0) wait = std::min(wait, keep_alive_period_);
+    }
+    (void)bus_.wait_readable(wait);
   }
 }
 

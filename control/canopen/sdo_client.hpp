@@ -41,14 +41,21 @@ class SdoClient {
   SdoClient(can::CanBus& bus, std::uint8_t node_id, Clock& clock,
             std::chrono::nanoseconds timeout = std::chrono::milliseconds(200));
 
-  [[nodiscard]] std::vector<std::uint8_t> upload(std::uint16_t index, std::uint8_t subindex);
+  // `size_known` (when given) is false for an expedited answer without the size bit: it
+  // carries 4 bytes, of which the object's type decides how many count (CiA 301 allows it).
+  [[nodiscard]] std::vector<std::uint8_t> upload(std::uint16_t index, std::uint8_t subindex,
+                                                 bool* size_known = nullptr);
   void download(std::uint16_t index, std::uint8_t subindex, std::span<const std::uint8_t> data);
 
-  // Typed access for integer objects; the size the server reports must match sizeof(T).
+  // Typed access for integer objects: the size the server reports must match sizeof(T); an
+  // expedited answer without the size bit is read as the type's sizeof(T) first bytes.
   template <std::integral T>
   [[nodiscard]] T read(std::uint16_t index, std::uint8_t subindex) {
-    const std::vector<std::uint8_t> bytes = upload(index, subindex);
-    if (bytes.size() != sizeof(T)) throw_size_mismatch(index, subindex, bytes.size(), sizeof(T));
+    bool size_known = true;
+    const std::vector<std::uint8_t> bytes = upload(index, subindex, &size_known);
+    if (bytes.size() != sizeof(T) && !(!size_known && sizeof(T) < bytes.size())) {
+      throw_size_mismatch(index, subindex, bytes.size(), sizeof(T));
+    }
     return load_le<T>(bytes.data());
   }
   template <std::integral T>
@@ -59,9 +66,16 @@ class SdoClient {
   }
 
   void set_frame_sink(FrameSink sink) { sink_ = std::move(sink); }
+  // Called before every request and at least every `period` while an answer is awaited: set-up
+  // code that must keep the host's heartbeat going while it talks SDO (shutdown).
+  void set_keep_alive(std::function<void()> hook, std::chrono::nanoseconds period) {
+    keep_alive_ = std::move(hook);
+    keep_alive_period_ = period;
+  }
 
   [[nodiscard]] std::uint8_t node_id() const noexcept { return node_id_; }
   [[nodiscard]] can::CanBus& bus() const noexcept { return bus_; }
+  [[nodiscard]] Clock& clock() const noexcept { return clock_; }
   // "node 3 on can0, object 0x6061:00": the prefix of every message about an object.
   [[nodiscard]] std::string describe(std::uint16_t index, std::uint8_t subindex) const;
 
@@ -75,6 +89,8 @@ class SdoClient {
   Clock& clock_;
   std::chrono::nanoseconds timeout_;
   FrameSink sink_;
+  std::function<void()> keep_alive_;
+  std::chrono::nanoseconds keep_alive_period_{0};
 };
 
 // "0x6061:00"

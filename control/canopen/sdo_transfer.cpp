@@ -149,7 +149,8 @@ SdoStep SdoTransfer::on_upload_response(const can::CanFrame& response) {
     if (!multiplexer_matches(response)) return abort_step(kAbortGeneral);
     initiated_ = true;
     if ((cmd & kExpedited) != 0) {
-      const std::size_t n = (cmd & kSizeIndicated) != 0 ? 4u - ((cmd >> 2) & 0x3u) : 4u;
+      size_indicated_ = (cmd & kSizeIndicated) != 0;
+      const std::size_t n = size_indicated_ ? 4u - ((cmd >> 2) & 0x3u) : 4u;
       data_.assign(response.data.begin() + 4, response.data.begin() + 4 + n);
       return SdoStep{};
     }

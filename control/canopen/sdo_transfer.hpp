@@ -42,6 +42,9 @@ class SdoTransfer {
   [[nodiscard]] const std::vector<std::uint8_t>& data() const noexcept { return data_; }
   [[nodiscard]] Direction direction() const noexcept { return direction_; }
   [[nodiscard]] bool segmented() const noexcept { return segmented_; }
+  // Upload: whether the server stated the size (an expedited answer may leave it open: then
+  // data() holds all 4 bytes and the object's type decides).
+  [[nodiscard]] bool size_indicated() const noexcept { return size_indicated_; }
 
   // Largest value an upload accepts (more is aborted with "out of memory").
   static constexpr std::size_t kMaxUploadBytes = 4096;

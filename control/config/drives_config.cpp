@@ -131,6 +131,14 @@ std::size_t DrivesConfig::drive_count() const noexcept {
   return n;
 }
 
+std::uint64_t DrivesConfig::rated_torque_counts() const noexcept {
+  return std::uint64_t{rated_torque_mNm} * (rated_torque_unit == TorqueUnit::kMicroNm ? 1000 : 1);
+}
+
+std::string_view to_string(TorqueUnit unit) noexcept {
+  return unit == TorqueUnit::kMicroNm ? "uNm" : "mNm";
+}
+
 std::vector<DriveBusConfig> DrivesConfig::default_buses() {
   return {{"can0", 1'000'000, {1, 2, 3}},
           {"can1", 1'000'000, {1, 2, 3}},
@@ -177,6 +185,10 @@ void validate_drives_config(const DrivesConfig& c, std::string_view source) {
   if (c.heartbeat_ms * 1e-3 < 1.0 / c.rate_hz) {
     fail(source, "heartbeat_ms", num(c.heartbeat_ms), "at least one control period");
   }
+  if (c.rated_torque_counts() > 0xFFFF'FFFFu) {
+    fail(source, "rated_torque_mNm", num(c.rated_torque_mNm),
+         "with rated_torque_unit \"uNm\" at most 4294967 (0x6076 is 32 bits)");
+  }
   if (c.position_reference == PositionReference::kParkingPose &&
       c.parking_pose_rad.size() != c.drive_count()) {
     fail(source, "parking_pose_rad", "(" + num(c.parking_pose_rad.size()) + " angles)",
@@ -211,10 +223,22 @@ DrivesConfig parse_drives_config(const json& document, std::string_view source) 
   r.integer("heartbeat_loss_periods", c.heartbeat_loss_periods, 1, 100);
   r.integer("host_node_id", c.host_node_id, 1, 127);
   r.integer("rated_torque_mNm", c.rated_torque_mNm, 1, 1'000'000);
+  if (const json* unit = r.find("rated_torque_unit")) {
+    if (*unit == "mNm") {
+      c.rated_torque_unit = TorqueUnit::kMilliNm;
+    } else if (*unit == "uNm") {
+      c.rated_torque_unit = TorqueUnit::kMicroNm;
+    } else {
+      fail(source, "rated_torque_unit", shown(*unit),
+           "\"mNm\" (0x6076 in mN m, CiA 402) or \"uNm\" (in uN m, as parts of the EPOS4 "
+           "documentation read it)");
+    }
+  }
   r.integer("counts_per_turn", c.counts_per_turn, 4, 1 << 30);
   r.number("feedback_wait_fraction", c.feedback_wait_fraction, 0.05, 0.9, "of the period");
   r.integer("sdo_timeout_ms", c.sdo_timeout_ms, 1, 10'000);
   r.integer("boot_timeout_ms", c.boot_timeout_ms, 1, 60'000);
+  r.integer("mode_timeout_ms", c.mode_timeout_ms, 1, 10'000);
   r.integer("abort_connection_option", c.abort_connection_option, 0, 3);
   r.integer("quick_stop_option", c.quick_stop_option, 0, 8);
   if (const json* ref = r.find("position_reference")) {

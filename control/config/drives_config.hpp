@@ -16,6 +16,14 @@ struct DriveBusConfig {
   std::vector<std::uint8_t> nodes;
 };
 
+// The unit in which the drives report the motor rated torque 0x6076: CiA 402 says mN m; parts
+// of the EPOS4 documentation read uN m. Bring-up accepts 0x6076 only when it equals
+// rated_torque_mNm under this unit, and names both readings when it does not.
+enum class TorqueUnit : std::uint8_t {
+  kMilliNm,  // "mNm": 1 count = 1 mN m (CiA 402)
+  kMicroNm,  // "uNm": 1 count = 1 uN m
+};
+
 enum class PositionReference : std::uint8_t {
   kParkingPose,  // at power-up the robot rests in the parking pose `parking_pose_rad`
   kHoming,       // the joints are homed before motion is allowed
@@ -33,23 +41,30 @@ struct DrivesConfig {
   int heartbeat_ms = 10;            // producer time of the drives (0x1017) and of the host
   int heartbeat_loss_periods = 2;   // a heartbeat is lost after this many silent periods
   std::uint8_t host_node_id = 127;  // the host's heartbeat COB-ID 0x700 + id (drives consume it)
-  std::uint32_t rated_torque_mNm = 513;  // 0x6076, the per-mille base (EC 90 flat)
-  std::int32_t counts_per_turn = 16384;  // quadrature included
-  double feedback_wait_fraction = 0.4;   // wait for TPDOs at most this part of the period
+  std::uint32_t rated_torque_mNm =
+      513;  // the motor's rated torque, the per-mille base (EC 90 flat)
+  TorqueUnit rated_torque_unit = TorqueUnit::kMilliNm;  // how 0x6076 counts
+  std::int32_t counts_per_turn = 16384;                 // quadrature included
+  double feedback_wait_fraction = 0.4;  // wait for TPDOs at most this part of the period
   int sdo_timeout_ms = 200;
   int boot_timeout_ms = 2000;                // NMT reset -> boot-up of every node
+  int mode_timeout_ms = 500;                 // 0x6060 written -> 0x6061 must show it
   std::int16_t abort_connection_option = 3;  // 0x6007: host heartbeat lost -> quick stop
   std::int16_t quick_stop_option = 2;        // 0x605A: quick stop ramp, then switch on disabled
   PositionReference position_reference = PositionReference::kParkingPose;
   std::vector<double> parking_pose_rad = default_parking_pose_rad();
 
   [[nodiscard]] std::size_t drive_count() const noexcept;
+  // 0x6076 as the drives report it for rated_torque_mNm under rated_torque_unit.
+  [[nodiscard]] std::uint64_t rated_torque_counts() const noexcept;
   [[nodiscard]] double period_s() const noexcept { return 1.0 / rate_hz; }
 
   [[nodiscard]] static std::vector<DriveBusConfig> default_buses();
   // The home pose of the default geometry (GEOMETRY.md section 7), the same on every leg.
   [[nodiscard]] static std::vector<double> default_parking_pose_rad();
 };
+
+[[nodiscard]] std::string_view to_string(TorqueUnit unit) noexcept;  // "mNm", "uNm"
 
 // Allowed ranges (messages quote them).
 inline constexpr double kMinRate_Hz = 250.0;

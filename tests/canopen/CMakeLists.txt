@@ -13,3 +13,4 @@ krhr_add_gtest(NAME canopen_drive_set_test SOURCES drive_set_test.cpp
 krhr_add_gtest(NAME canopen_bring_up_test SOURCES bring_up_test.cpp LIBS krhr_canopen)
 krhr_add_gtest(NAME canopen_bus_plan_test SOURCES bus_plan_test.cpp LIBS krhr_canopen)
 krhr_add_gtest(NAME drives_config_test SOURCES drives_config_test.cpp LIBS krhr_drives_config)
+krhr_add_gtest(NAME canopen_shut_down_test SOURCES shut_down_test.cpp LIBS krhr_canopen)

@@ -34,6 +34,8 @@ TEST(DrivesConfig, AFileWithoutDrivesGivesTheHardwarePlan) {
   EXPECT_EQ(c.max_missed_cycles, 5);
   EXPECT_EQ(c.heartbeat_ms, 10);
   EXPECT_EQ(c.rated_torque_mNm, 513u);
+  EXPECT_EQ(c.rated_torque_unit, TorqueUnit::kMilliNm) << "CiA 402";
+  EXPECT_EQ(c.mode_timeout_ms, 500);
   EXPECT_EQ(c.counts_per_turn, 16384);
   EXPECT_EQ(c.host_node_id, 127);
   EXPECT_EQ(c.abort_connection_option, 3);
@@ -50,6 +52,7 @@ TEST(DrivesConfig, ReadsEveryKey) {
       "rate_hz": 250, "buses": [{"name": "vcan0", "bitrate": 500000, "nodes": [4, 5]}],
       "tpdo2_every": 10, "max_missed_cycles": 3, "heartbeat_ms": 20, "heartbeat_loss_periods": 3,
       "host_node_id": 100, "rated_torque_mNm": 600, "counts_per_turn": 4096,
+      "rated_torque_unit": "uNm", "mode_timeout_ms": 120,
       "feedback_wait_fraction": 0.5, "sdo_timeout_ms": 50, "boot_timeout_ms": 500,
       "abort_connection_option": 1, "quick_stop_option": 6,
       "position_reference": "parking_pose", "parking_pose_rad": [0.1, -0.2]}})");
@@ -65,6 +68,9 @@ TEST(DrivesConfig, ReadsEveryKey) {
   EXPECT_EQ(c.heartbeat_loss_periods, 3);
   EXPECT_EQ(c.host_node_id, 100);
   EXPECT_EQ(c.rated_torque_mNm, 600u);
+  EXPECT_EQ(c.rated_torque_unit, TorqueUnit::kMicroNm);
+  EXPECT_EQ(c.rated_torque_counts(), 600'000u);
+  EXPECT_EQ(c.mode_timeout_ms, 120);
   EXPECT_EQ(c.counts_per_turn, 4096);
   EXPECT_EQ(c.feedback_wait_fraction, 0.5);
   EXPECT_EQ(c.sdo_timeout_ms, 50);
@@ -91,6 +97,11 @@ TEST(DrivesConfig, ErrorsNameTheKeyTheValueAndWhatIsAllowed) {
   EXPECT_NE(e.find("drives.rate = 1000"), std::string::npos) << e;
   EXPECT_NE(e.find("unknown key; allowed:"), std::string::npos) << e;
   EXPECT_NE(e.find("rate_hz"), std::string::npos) << e;
+
+  e = error_of(json::parse(R"({"drives": {"rated_torque_unit": "Nm"}})"));
+  EXPECT_NE(e.find("drives.rated_torque_unit = \"Nm\""), std::string::npos) << e;
+  EXPECT_NE(e.find("\"mNm\""), std::string::npos) << e;
+  EXPECT_NE(e.find("\"uNm\""), std::string::npos) << e;
 
   e = error_of(json::parse(R"({"drives": {"position_reference": "guess"}})"));
   EXPECT_NE(e.find("\"parking_pose\" or \"homing\""), std::string::npos) << e;

@@ -24,6 +24,11 @@ TEST(Emcy, DecodesCodeRegisterAndManufacturerBytes) {
 TEST(Emcy, SyncAndShortFramesAreNoEmcy) {
   EXPECT_FALSE(decode_emcy(frame(0x080, {})).has_value());
   EXPECT_FALSE(decode_emcy(frame(0x081, {0x10, 0x23})).has_value());
+  // CiA 301: exactly 8 bytes; a shorter or longer frame on the COB-ID is not trusted.
+  EXPECT_FALSE(decode_emcy(frame(0x081, {0x10, 0x23, 0x03, 0, 0, 0, 0})).has_value());
+  EXPECT_TRUE(is_emcy_cob_id(frame(0x081, {0x10, 0x23, 0x03, 0, 0, 0, 0})));
+  EXPECT_FALSE(is_emcy_cob_id(frame(0x080, {})));
+  EXPECT_FALSE(is_emcy_cob_id(frame(0x100, {0, 0, 0, 0, 0, 0, 0, 0})));
   EXPECT_FALSE(decode_emcy(frame(0x181, {0x10, 0x23, 0, 0, 0, 0, 0, 0})).has_value());
 }
 

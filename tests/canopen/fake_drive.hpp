@@ -30,8 +30,9 @@ class FakeDrive final : public FakeNode {
     set(0x1000, 0, 4, 0x0002'0192, false);  // servo drive, CiA 402
     set(0x1016, 1, 4, 0);
     set(0x1017, 0, 2, 0);
-    for (std::uint16_t n = 0; n < 2; ++n) {
-      set(0x1400 + n, 1, 4, (n == 0 ? 0x200u : 0x300u) + node_id);
+    // As on an EPOS4: four RPDOs and four TPDOs, all valid at power-up.
+    for (std::uint16_t n = 0; n < 4; ++n) {
+      set(0x1400 + n, 1, 4, (0x200u + 0x100u * n) + node_id);
       set(0x1400 + n, 2, 1, 255);
       set(0x1600 + n, 0, 1, 0);
       for (std::uint8_t s = 1; s <= 8; ++s)
@@ -54,6 +55,12 @@ class FakeDrive final : public FakeNode {
     set(0x60C2, 1, 1, 1);
     set(0x60C2, 2, 1, 0xFD);
   }
+
+  // Behaviours of real drives the host must cope with.
+  bool rpdo_cob_id_bit30 = false;     // RPDO COB-IDs read back with the reserved bit 30 set
+  int mode_display_lag_reads = 0;     // 0x6061 shows a new 0x6060 only after this many reads
+  bool unsized_expedited = false;     // expedited uploads without the size bit (4 bytes sent)
+  std::uint32_t abort_upload_of = 0;  // (index << 8 | sub) answered with abort 0x08000000
 
   void set(std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t value,
            bool writable = true) {
@@ -196,8 +203,17 @@ class FakeDrive final : public FakeNode {
     const auto it = od.find(key(index, sub));
     if (f.data[0] == 0x40) {  // initiate upload
       if (it == od.end()) return abort(0x0602'0000);
-      r.data[0] = static_cast<std::uint8_t>(0x43 | ((4 - it->second.size) << 2));
-      store_le<std::uint32_t>(&r.data[4], it->second.value);
+      if (abort_upload_of == key(index, sub)) return abort(0x0800'0000);
+      std::uint32_t value = it->second.value;
+      if (rpdo_cob_id_bit30 && index >= 0x1400 && index < 0x1600 && sub == 1) value |= 0x4000'0000u;
+      if (index == 0x6061 && displayed_reads_ < mode_display_lag_reads) {
+        ++displayed_reads_;
+        value = displayed_mode_;
+      }
+      r.data[0] = unsized_expedited
+                      ? std::uint8_t{0x42}
+                      : static_cast<std::uint8_t>(0x43 | ((4 - it->second.size) << 2));
+      store_le<std::uint32_t>(&r.data[4], value);
       bus.push_rx(r);
     } else if ((f.data[0] & 0xE3) == 0x23) {  // expedited download with size
       if (it == od.end()) return abort(0x0602'0000);
@@ -208,6 +224,12 @@ class FakeDrive final : public FakeNode {
       std::uint32_t v = 0;
       for (std::uint8_t i = 0; i < n; ++i)
         v |= std::uint32_t{f.data[4 + i]} << (8 * i);
+      const bool rpdo_cob_id = index >= 0x1400 && index <= 0x1403 && sub == 1;
+      if (rpdo_cob_id && rpdo_cob_id_bit30) v &= ~0x4000'0000u;  // reserved: not kept
+      if (index == 0x6060) {
+        displayed_mode_ = od[key(0x6061, 0)].value;
+        displayed_reads_ = 0;
+      }
       if (!it->second.sticky) it->second.value = v;
       if (index == 0x6060) od[key(0x6061, 0)].value = v;
       r.data[0] = 0x60;
@@ -218,6 +240,8 @@ class FakeDrive final : public FakeNode {
   }
 
   std::uint8_t node_;
+  std::uint32_t displayed_mode_ = 0;
+  int displayed_reads_ = 0;
 };
 
 }  // namespace krhr::canopen::test

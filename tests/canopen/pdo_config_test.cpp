@@ -96,7 +96,33 @@ TEST_F(PdoConfigTest, ReadBackMismatchIsRefusedNamingNodeObjectExpectedAndActual
 TEST_F(PdoConfigTest, DisablingAnUnusedPdoSetsBit31AndToleratesAMissingPdo) {
   EXPECT_TRUE(disable_pdo(sdo, PdoDirection::kTransmit, 3));
   EXPECT_EQ(drive.get(0x1802, 1), 0xC0000383u);
+  drive.od.erase(FakeDrive::key(0x1402, 1));
   EXPECT_FALSE(disable_pdo(sdo, PdoDirection::kReceive, 3));  // 0x1402 does not exist
+}
+
+TEST_F(PdoConfigTest, ARpdoEnabledAtPowerUpIsDisabledDespiteItsReservedBit) {
+  drive.rpdo_cob_id_bit30 = true;
+  EXPECT_TRUE(disable_pdo(sdo, PdoDirection::kReceive, 4));
+  EXPECT_EQ(drive.get(0x1403, 1), 0x80000503u);
+  EXPECT_TRUE(disable_pdo(sdo, PdoDirection::kReceive, 4)) << "already disabled: nothing to do";
+}
+
+TEST_F(PdoConfigTest, APdoValidUnderAnotherIdentifierIsFirstDisabledAsFound) {
+  drive.set(0x1801, 1, 4, 0x40000390u);  // a valid TPDO2 on another COB-ID
+  configure_pdo(sdo, tpdo2_config(3, 5));
+  EXPECT_EQ(drive.get(0x1801, 1), 0x40000283u);
+  // Disabled under the old identifier first; it changed only while the PDO was invalid.
+  ASSERT_GE(drive.writes.size(), 2u);
+  EXPECT_EQ(drive.writes[0], Write(0x1801, 1));
+  EXPECT_EQ(drive.writes[1], Write(0x1801, 1));
+}
+
+TEST(CobIdReadBack, ComparesValidFrameTypeAndIdentifierOnly) {
+  EXPECT_TRUE(cob_id_matches(0x80000201u, 0xC0000201u));   // bit 30 reserved (RPDO)
+  EXPECT_TRUE(cob_id_matches(0x40000181u, 0x00000181u));   // RTR bit: the drive's to report
+  EXPECT_FALSE(cob_id_matches(0x80000201u, 0x00000201u));  // still valid
+  EXPECT_FALSE(cob_id_matches(0x00000201u, 0x00000202u));  // another identifier
+  EXPECT_FALSE(cob_id_matches(0x00000201u, 0x20000201u));  // 29-bit frame
 }
 
 }  // namespace

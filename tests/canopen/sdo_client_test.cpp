@@ -166,6 +166,22 @@ TEST_F(SdoClientTest, SizeDifferentFromTheRequestedTypeIsRefused) {
   EXPECT_THROW((void)sdo.read<std::uint16_t>(0x6041, 0), SdoError);
 }
 
+TEST_F(SdoClientTest, AnExpeditedAnswerWithoutTheSizeBitIsReadAsTheTypeFixes) {
+  // 0x42: expedited, size not indicated: 4 data bytes, of which the type says how many count
+  // (node-canopen answers 4-byte objects this way; CiA 301 allows it for any size).
+  server.expect({0x40, 0x41, 0x60, 0x00, 0, 0, 0, 0}, {0x42, 0x41, 0x60, 0x00, 0x37, 0x02, 0, 0});
+  EXPECT_EQ(sdo.read<std::uint16_t>(0x6041, 0), 0x0237);
+  server.expect({0x40, 0x61, 0x60, 0x00, 0, 0, 0, 0}, {0x42, 0x61, 0x60, 0x00, 0x0A, 0, 0, 0});
+  EXPECT_EQ(sdo.read<std::int8_t>(0x6061, 0), 10);
+  server.expect({0x40, 0x76, 0x60, 0x00, 0, 0, 0, 0}, {0x42, 0x76, 0x60, 0x00, 0x01, 0x02, 0, 0});
+  EXPECT_EQ(sdo.read<std::uint32_t>(0x6076, 0), 0x0201u);
+  bool size_known = true;
+  server.expect({0x40, 0x76, 0x60, 0x00, 0, 0, 0, 0}, {0x42, 0x76, 0x60, 0x00, 0x01, 0x02, 0, 0});
+  EXPECT_EQ(sdo.upload(0x6076, 0, &size_known).size(), 4u);
+  EXPECT_FALSE(size_known);
+  EXPECT_TRUE(server.done());
+}
+
 TEST_F(SdoClientTest, FramesOfOtherNodesGoToTheSinkNotToTheTransfer) {
   std::vector<can::CanFrame> others;
   sdo.set_frame_sink([&](const can::CanFrame& f) { others.push_back(f); });
