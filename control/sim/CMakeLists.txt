@@ -1,7 +1,9 @@
 # krhr_sim: simulated CiA 402 drives (sim_drive*, object_dictionary*, sdo_server*,
 # drive_faults*), robot dynamics, virtual hand. See README 'Code layout'.
 add_library(krhr_sim STATIC
+  bus_bridge.cpp
   drive_faults.cpp
+  drive_server.cpp
   object_dictionary.cpp
   robot_dynamics.cpp
   robot_dynamics_kinematics.cpp

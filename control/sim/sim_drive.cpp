@@ -41,6 +41,7 @@ SimDrive::SimDrive(const SimDriveConfig& config)
       od_.require(obj::kPositionActual, 0),    od_.require(obj::kVelocityActual, 0),
       od_.require(obj::kTargetTorque, 0),      od_.require(obj::kMaxTorque, 0),
       od_.require(obj::kTorqueActual, 0),      od_.require(obj::kVelocityUnit, 0),
+      od_.require(obj::kErrorHistory, 0),
   };
   for (std::uint8_t i = 0; i < kPdoCount; ++i) {
     rpdos_[i].channel.comm_index = static_cast<std::uint16_t>(obj::kRpdoComm + i);
@@ -140,11 +141,14 @@ void SimDrive::reset(bool whole_node) noexcept {
   if (whole_node) {
     od_.restore_defaults(0x0000, 0xFFFF);
     errors_.clear();
+    clear_error_history();
     cia402_.power_up();
     encoder_.power_up(position_rad_);
     quick_stop_ramp_ = false;
   } else {
-    od_.restore_defaults(0x1000, 0x1FFF);
+    // Communication parameters; the error history 0x1003 survives (only reset node clears it).
+    od_.restore_defaults(0x1000, obj::kErrorHistory - 1);
+    od_.restore_defaults(obj::kErrorHistory + 1, 0x1FFF);
   }
   reload_pdos();
   heartbeat_producer_.configure(0);
@@ -400,10 +404,27 @@ std::uint16_t SimDrive::statusword() const noexcept {
   return static_cast<std::uint16_t>(od_.value(ids_.statusword));
 }
 
+void SimDrive::record_error(std::uint16_t code) noexcept {
+  // ids_.error_history is sub 0; subs 1..kErrorHistoryDepth follow it in the dictionary.
+  for (EntryId i = kErrorHistoryDepth; i > 1; --i)
+    od_.set_value(ids_.error_history + i, od_.value(ids_.error_history + i - 1));
+  od_.set_value(ids_.error_history + 1, code);
+  const std::uint32_t count = od_.value(ids_.error_history);
+  od_.set_value(ids_.error_history, std::min<std::uint32_t>(count + 1, kErrorHistoryDepth));
+}
+
+void SimDrive::clear_error_history() noexcept {
+  for (EntryId i = 0; i <= kErrorHistoryDepth; ++i)
+    od_.set_value(ids_.error_history + i, 0);
+}
+
 void SimDrive::raise(ErrorSource source, const DriveError& error) noexcept {
   const bool is_new = errors_.raise(source, error);
   update_outputs();
-  if (is_new) send_emcy(error.code, error.manufacturer);
+  if (is_new) {
+    record_error(error.code);
+    send_emcy(error.code, error.manufacturer);
+  }
   if (error.causes_fault) after_transition(cia402_.fault());
 }
 

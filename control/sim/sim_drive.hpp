@@ -94,7 +94,7 @@ class SimDrive final : public can::VirtualNode, private ObjectDictionaryHooks {
   struct Ids {
     EntryId error_register, consumer_heartbeat, producer_heartbeat, abort_connection, error_code,
         controlword, statusword, quick_stop_option, mode, mode_display, position, velocity,
-        target_torque, max_torque, torque_actual, velocity_unit;
+        target_torque, max_torque, torque_actual, velocity_unit, error_history;
   };
 
   // ObjectDictionaryHooks (sim_drive_objects_hooks.cpp).
@@ -122,6 +122,8 @@ class SimDrive final : public can::VirtualNode, private ObjectDictionaryHooks {
   void update_outputs() noexcept;
   void after_transition(std::uint8_t transition) noexcept;
   void raise(ErrorSource source, const DriveError& error) noexcept;
+  void record_error(std::uint16_t code) noexcept;  // 0x1003, newest first
+  void clear_error_history() noexcept;
   void resolve(ErrorSource source) noexcept;
   void on_heartbeat_lost() noexcept;
   [[nodiscard]] std::int16_t quick_stop_option() const noexcept;

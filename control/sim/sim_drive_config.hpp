@@ -17,7 +17,8 @@ struct SimDriveConfig {
   std::string device_name = "EPOS4";
   std::string software_version = "krhr-sim";
 
-  std::uint32_t rated_torque_mNm = 513;  // 0x6076; torque LSB = 1 per mille of this
+  std::uint32_t rated_torque_mNm = 513;  // torque LSB = 1 per mille of this
+  bool rated_torque_in_uNm = false;      // 0x6076 counts uN m (as parts of EPOS4 docs read it)
   // Peak torque the current limit allows, per mille of rated (2008 -> 1.030 Nm).
   std::int16_t current_limit_permille = 2008;
 

@@ -77,6 +77,9 @@ void SimDrive::after_write(EntryId id) noexcept {
     return;
   }
   switch (e.index) {
+    case obj::kErrorHistory:
+      clear_error_history();  // only 0 may be written (CiA 301)
+      break;
     case obj::kConsumerHeartbeat:
       heartbeat_consumer_.configure(od_.value(id));
       resolve(ErrorSource::kHeartbeatConsumer);

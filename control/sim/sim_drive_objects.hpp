@@ -12,6 +12,7 @@ namespace krhr::sim {
 namespace obj {
 inline constexpr std::uint16_t kDeviceType = 0x1000;
 inline constexpr std::uint16_t kErrorRegister = 0x1001;
+inline constexpr std::uint16_t kErrorHistory = 0x1003;
 inline constexpr std::uint16_t kDeviceName = 0x1008;
 inline constexpr std::uint16_t kSoftwareVersion = 0x100A;
 inline constexpr std::uint16_t kConsumerHeartbeat = 0x1016;
@@ -29,12 +30,14 @@ inline constexpr std::uint16_t kQuickStopOption = 0x605A;
 inline constexpr std::uint16_t kModesOfOperation = 0x6060;
 inline constexpr std::uint16_t kModesOfOperationDisplay = 0x6061;
 inline constexpr std::uint16_t kPositionActual = 0x6064;
+inline constexpr std::uint16_t kTargetPosition = 0x607A;
 inline constexpr std::uint16_t kVelocityActual = 0x606C;
 inline constexpr std::uint16_t kTargetTorque = 0x6071;
 inline constexpr std::uint16_t kMaxTorque = 0x6072;
 inline constexpr std::uint16_t kRatedTorque = 0x6076;
 inline constexpr std::uint16_t kTorqueActual = 0x6077;
 inline constexpr std::uint16_t kVelocityUnit = 0x60A9;
+inline constexpr std::uint16_t kTargetVelocity = 0x60FF;
 inline constexpr std::uint16_t kInterpolationPeriod = 0x60C2;
 inline constexpr std::uint16_t kSupportedDriveModes = 0x6502;
 }  // namespace obj
@@ -42,7 +45,8 @@ inline constexpr std::uint16_t kSupportedDriveModes = 0x6502;
 inline constexpr std::uint32_t kVendorIdMaxon = 0x000000FB;
 inline constexpr std::uint32_t kDeviceTypeServoDrive = 0x00020192;  // CiA 402, servo drive
 inline constexpr std::int8_t kModeCyclicSynchronousTorque = 10;
-inline constexpr std::uint8_t kPdoCount = 2;  // RPDO1/2 and TPDO1/2
+inline constexpr std::uint8_t kPdoCount = 4;           // RPDO1..4 and TPDO1..4
+inline constexpr std::uint8_t kErrorHistoryDepth = 8;  // 0x1003 sub 1..8
 
 // The drive's object dictionary with its defaults (the values after power-up). String
 // entries view the config's texts: keep `config` alive while building the dictionary.

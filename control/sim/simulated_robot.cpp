@@ -88,6 +88,7 @@ SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamic
       dc.node_id = node;
       dc.serial_number = static_cast<std::uint32_t>(joint + 1);
       dc.rated_torque_mNm = drives.rated_torque_mNm;
+      dc.rated_torque_in_uNm = drives.rated_torque_unit == config::TorqueUnit::kMicroNm;
       dc.counts_per_turn = drives.counts_per_turn;
       dc.power_up_position_rad = parking_[static_cast<int>(joint)];
       dc.noise_seed = seed++;
@@ -147,15 +148,25 @@ void SimulatedRobot::step_physics(double dt_s) noexcept {
 
 void SimulatedRobot::advance_to(std::chrono::nanoseconds t) noexcept {
   while (now_ < t) {
-    const auto dt = std::min(t - now_, max_step_);
-    step_physics(static_cast<double>(dt.count()) * 1e-9);
-    now_ += dt;
-    const kin::Theta& th = dynamics_.theta();
-    const kin::Theta& thd = dynamics_.theta_dot();
-    for (std::size_t j = 0; j < drives_.size(); ++j) {
-      drives_[j]->set_motor_state(th[static_cast<int>(j)], live_ ? thd[static_cast<int>(j)] : 0.0);
-      drives_[j]->advance_time(dt);
+    // The mechanics integrate in whole steps (one control period); the drives' timers and the
+    // buses follow every nanosecond, so a host that waits in small slices costs no extra
+    // physics and sees the same robot.
+    const auto next_physics = physics_time_ + max_step_;
+    const auto until = std::min(t, next_physics);
+    const auto dt = until - now_;
+    now_ = until;
+    if (now_ == next_physics) {
+      step_physics(static_cast<double>(max_step_.count()) * 1e-9);
+      physics_time_ = next_physics;
+      const kin::Theta& th = dynamics_.theta();
+      const kin::Theta& thd = dynamics_.theta_dot();
+      for (std::size_t j = 0; j < drives_.size(); ++j) {
+        drives_[j]->set_motor_state(th[static_cast<int>(j)],
+                                    live_ ? thd[static_cast<int>(j)] : 0.0);
+      }
     }
+    for (auto& d : drives_)
+      d->advance_time(dt);
     for (auto& bus : buses_)
       bus->advance_time(dt);
   }

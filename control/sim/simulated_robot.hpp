@@ -49,7 +49,8 @@ class SimulatedRobot {
   [[nodiscard]] canopen::Clock& clock() noexcept;
   [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return now_; }
 
-  // Integrates up to `t` (no-op when t is not in the future). Allocation-free.
+  // Runs the drives' timers and the buses up to `t` and integrates the mechanics in whole
+  // steps of one control period up to it (no-op when t is not in the future). Allocation-free.
   void advance_to(std::chrono::nanoseconds t) noexcept;
 
   void set_hand(const HandInput& hand) noexcept { hand_ = hand; }
@@ -77,6 +78,7 @@ class SimulatedRobot {
   std::vector<std::unique_ptr<SimDrive>> drives_;
   std::unique_ptr<SimClock> clock_;
   std::chrono::nanoseconds now_{0};
+  std::chrono::nanoseconds physics_time_{0};  // the mechanics are integrated up to here
   std::chrono::nanoseconds max_step_{std::chrono::milliseconds(1)};
   HandInput hand_;
   HandWrench last_hand_;

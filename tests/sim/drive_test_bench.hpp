@@ -188,7 +188,17 @@ class DriveBench {
   }
 
   // Pre-operational -> operational, cst mode, operation enabled (all by SDO), drained.
+  // Like a host that uses only RPDO1, TPDO1 and TPDO2: the drive powers up with all four of
+  // each valid (as an EPOS4 does), so the others are switched off first.
+  void disable_unused_pdos() {
+    for (std::uint16_t n = 1; n < 4; ++n)
+      ASSERT_EQ(write_u32(0x1400 + n, 1, 0x80000000u | ((0x200u + 0x100u * n) + id())), 0u);
+    for (std::uint16_t n = 2; n < 4; ++n)
+      ASSERT_EQ(write_u32(0x1800 + n, 1, 0x80000000u | ((0x180u + 0x100u * n) + id())), 0u);
+  }
+
   void enable_torque_mode() {
+    disable_unused_pdos();
     ASSERT_EQ(write_u8(0x6060, 0, 10), 0u);
     controlword(0x06);
     controlword(0x07);

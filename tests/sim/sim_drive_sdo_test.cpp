@@ -101,7 +101,7 @@ TEST(SimDriveSdo, AcceptsValidWritesAndReadsThemBack) {
   EXPECT_EQ(bench.write_u32(0x60A9, 0, 0xFDB44700), 0u);
   EXPECT_EQ(bench.read(0x60A9), 0xFDB44700u);
   EXPECT_EQ(bench.write_u8(0x60C2, 1, 1), 0u);
-  EXPECT_EQ(bench.write_u8(0x60C2, 2, 0xFD), 0u);
+  EXPECT_EQ(bench.write_u8(0x60C2, 2, 0xFD), 0x06010002u) << "index fixed at -3 (EPOS4-like)";
   EXPECT_EQ(bench.read(0x60C2, 2), 0xFDu);
   EXPECT_EQ(bench.write_u16(0x6007, 0, 3), 0u);
   EXPECT_EQ(bench.write_u8(0x6060, 0, 10), 0u);
@@ -206,6 +206,58 @@ TEST(SimDriveSdo, IsSilentWhenStoppedAndAnswersInPreOperationalAndOperational) {
   EXPECT_TRUE(bench.drain().empty());
   bench.nmt(0x80);
   EXPECT_EQ(bench.read(0x1000), 0x00020192u);
+}
+
+}  // namespace
+}  // namespace krhr::sim::test
+
+namespace krhr::sim::test {
+namespace {
+
+// What an EPOS4 offers at power-up (the objects krhr's bring-up and `drives scan` touch).
+TEST(SimDriveEpos4Like, PowersUpWithFourRpdosAndFourTpdosValid) {
+  DriveBench bench(quiet_config());
+  for (std::uint16_t n = 0; n < 4; ++n) {
+    EXPECT_EQ(bench.read(0x1400 + n, 1), 0x201u + 0x100u * n) << "RPDO" << n + 1;
+    EXPECT_EQ(bench.read(0x1800 + n, 1), 0x181u + 0x100u * n) << "TPDO" << n + 1;
+    EXPECT_GE(bench.read(0x1600 + n, 0), 1u);
+    EXPECT_GE(bench.read(0x1A00 + n, 0), 1u);
+  }
+  EXPECT_EQ(bench.read(0x1802, 2), 255u) << "TPDO3 event-driven";
+  EXPECT_EQ(bench.read(0x1802, 3), 100u) << "10 ms inhibit time";
+  EXPECT_EQ(bench.read(0x60C2, 2), 0xFDu);
+  EXPECT_NE(bench.read(0x6502) & (1u << 9), 0u) << "cyclic synchronous torque supported";
+  EXPECT_EQ(bench.read(0x6076), 513u) << "mN m by default";
+}
+
+TEST(SimDriveEpos4Like, ReportsTheRatedTorqueInMicroNewtonMetresWhenConfigured) {
+  SimDriveConfig c = quiet_config();
+  c.rated_torque_in_uNm = true;
+  DriveBench bench(c);
+  EXPECT_EQ(bench.read(0x6076), 513'000u);
+  // The torque itself is the motor's: 1 per mille is still 0.513 mN m.
+  bench.enable_torque_mode();
+  bench.rpdo1(0x0F, 1000);
+  bench.sync();
+  EXPECT_DOUBLE_EQ(bench.drive().applied_torque_Nm(), 0.513);
+}
+
+TEST(SimDriveEpos4Like, KeepsAnErrorHistoryNewestFirstUntilClearedOrResetNode) {
+  DriveBench bench(quiet_config());
+  EXPECT_EQ(bench.read(0x1003, 0), 0u);
+  bench.drive().raise_error(DriveError{0x4210, 0x08, {}, false});
+  bench.drive().clear_error();
+  bench.drive().raise_error(DriveError{0x2310, 0x02, {}, false});
+  EXPECT_EQ(bench.read(0x1003, 0), 2u);
+  EXPECT_EQ(bench.read(0x1003, 1), 0x2310u);
+  EXPECT_EQ(bench.read(0x1003, 2), 0x4210u);
+  bench.nmt(0x82);  // reset communication keeps the history
+  bench.drain();
+  EXPECT_EQ(bench.read(0x1003, 0), 2u);
+  EXPECT_EQ(bench.write_u8(0x1003, 0, 1), 0x06090031u) << "only 0 may be written";
+  EXPECT_EQ(bench.write_u8(0x1003, 0, 0), 0u);
+  EXPECT_EQ(bench.read(0x1003, 0), 0u);
+  EXPECT_EQ(bench.read(0x1003, 1), 0u);
 }
 
 }  // namespace

@@ -1,0 +1,35 @@
+#include "control/sim/bus_bridge.hpp"
+
+namespace krhr::sim {
+
+BusBridge::BusBridge(can::VirtualBus& bus, can::CanBus& outside) : bus_(bus), outside_(outside) {
+  bus_.attach(*this);
+}
+
+BusBridge::~BusBridge() {
+  bus_.detach(*this);
+}
+
+void BusBridge::on_frame(can::VirtualBus& /*bus*/, const can::CanFrame& frame) noexcept {
+  if (outside_.send(frame) == can::SendResult::kOk) {
+    ++counters_.frames_out;
+  } else {
+    ++counters_.send_failures;
+  }
+}
+
+std::size_t BusBridge::pump() noexcept {
+  can::BusEvent event;
+  while (outside_.poll_event(event))
+    ++counters_.outside_events;
+  std::size_t moved = 0;
+  can::CanFrame frame;
+  while (outside_.receive(frame)) {
+    bus_.transmit_from_node(*this, frame);
+    ++moved;
+  }
+  counters_.frames_in += moved;
+  return moved;
+}
+
+}  // namespace krhr::sim
