@@ -80,11 +80,16 @@ controller::ControllerConfig controller_config_from_document(const json& documen
       c.stop_damping_Nms = number(source, key, v, 0.0, 5.0);
     } else if (key == "enable_timeout_s") {
       c.enable_timeout_s = number(source, key, v, 0.05, 30.0);
+    } else if (key == "overrun_budget_per_s") {
+      const double budget = number(source, key, v, 0.0, 100000.0);
+      if (budget != static_cast<int>(budget)) fail(source, key, v, "a whole number of periods");
+      c.overrun_budget_per_s = static_cast<int>(budget);
     } else {
       fail(source, key, v,
            "unknown key (allowed: params, payload_mass_kg, payload_com_m, workspace_min_m, "
            "workspace_max_m, workspace_stiffness_N_m, joint_velocity_limit_rad_s, "
-           "singularity_wall_torque_Nm, stop_damping_Nms, enable_timeout_s)");
+           "singularity_wall_torque_Nm, stop_damping_Nms, enable_timeout_s, "
+           "overrun_budget_per_s)");
     }
   }
   for (int a = 0; a < 3; ++a) {

@@ -68,13 +68,19 @@ void Controller::set_mode(Mode mode, double t_s, EventSink& events) noexcept {
   }
 }
 
-void Controller::raise_fault(FaultCode code, double t_s, EventSink& events) noexcept {
+void Controller::raise_fault(FaultCode code, double t_s, EventSink& events,
+                             std::string_view detail) noexcept {
   if (status_.mode == Mode::kFault) return;
   status_.fault = code;
   rt::Event e = make_event(rt::EventKind::kFault, t_s);
   e.code = static_cast<std::int32_t>(code);
   e.set_name("fault");
-  if (status_.mode == Mode::kPlayback && runner_.active()) {
+  if (!detail.empty()) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%s: %.*s", to_string(code).data(),
+                  static_cast<int>(detail.size()), detail.data());
+    e.set_text(text);
+  } else if (status_.mode == Mode::kPlayback && runner_.active()) {
     const int waypoint = runner_.point().target_waypoint;
     e.detail = static_cast<std::uint32_t>(waypoint < 0 ? 0 : waypoint);
     char text[160];
@@ -87,6 +93,28 @@ void Controller::raise_fault(FaultCode code, double t_s, EventSink& events) noex
   events.emit(e);
   set_mode(Mode::kFault, t_s, events);
   status_.enabling = false;
+}
+
+void Controller::raise_drive_fault(const DriveFeedback& fb, double t_s,
+                                   EventSink& events) noexcept {
+  std::size_t j = 0;
+  while (j < fb.faulted.size() && !fb.faulted[j])
+    ++j;
+  if (j == fb.faulted.size()) return raise_fault(FaultCode::kDriveFault, t_s, events);
+  // Joints are numbered th_11, th_12, th_13, th_21, ... (leg, joint).
+  char detail[128];
+  const int leg = static_cast<int>(j / 3) + 1;
+  const int joint = static_cast<int>(j % 3) + 1;
+  if (fb.emcy_code[j] != 0) {
+    const std::string_view text = fb.emcy_text[j];
+    std::snprintf(detail, sizeof detail, "joint th_%d%d, EMCY 0x%04X %.*s", leg, joint,
+                  static_cast<unsigned>(fb.emcy_code[j]), static_cast<int>(text.size()),
+                  text.data());
+  } else {
+    std::snprintf(detail, sizeof detail, "joint th_%d%d, CiA 402 fault (no EMCY received)", leg,
+                  joint);
+  }
+  raise_fault(FaultCode::kDriveFault, t_s, events, detail);
 }
 
 void Controller::command(const Command& c, double t_s, CommandResult& r,
@@ -318,9 +346,7 @@ void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
   if (!is_motion_mode(mode) || fault_reset_pending_) return;
   if (fb.silent) return raise_fault(FaultCode::kDriveSilent, t_s, events);
   if (fb.bus_fault) return raise_fault(FaultCode::kBusFault, t_s, events);
-  if (any_drive_faulted(fb)) {
-    return raise_fault(FaultCode::kDriveFault, t_s, events);
-  }
+  if (any_drive_faulted(fb)) return raise_drive_fault(fb, t_s, events);
   if (config_.overrun_budget_per_s >= 0 &&
       fb.overruns - overruns_window_start_ >
           static_cast<std::uint64_t>(config_.overrun_budget_per_s)) {

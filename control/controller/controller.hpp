@@ -80,7 +80,11 @@ class Controller {
 
  private:
   void set_mode(Mode mode, double t_s, EventSink& events) noexcept;
-  void raise_fault(FaultCode code, double t_s, EventSink& events) noexcept;
+  // `detail` (optional) follows the fault's text: "a drive reported a fault: joint th_22, ...".
+  void raise_fault(FaultCode code, double t_s, EventSink& events,
+                   std::string_view detail = {}) noexcept;
+  // Fault 30, naming the first faulted joint and its latest EMCY.
+  void raise_drive_fault(const DriveFeedback& fb, double t_s, EventSink& events) noexcept;
   void begin_motion(const DriveFeedback& feedback) noexcept;
   // `candidate_solved`: candidate_ already holds the IK of hold_pose_ with this cycle's gripper
   // and beta_3 references (the jog checked its step with it), so it is not solved again.

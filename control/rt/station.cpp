@@ -4,9 +4,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "control/can/socketcan_bus.hpp"
+#include "control/can/can_endpoint.hpp"
 #include "control/can/trace_recorder.hpp"
 #include "control/can/tracing_bus.hpp"
+#include "control/canopen/shut_down.hpp"
 
 namespace krhr::rt {
 namespace {
@@ -39,8 +40,12 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
                                   " buses (one interface per bus, in plan order)");
     }
     for (std::size_t i = 0; i < settings_.can_interfaces.size(); ++i) {
-      settings_.drives.buses[i].name = settings_.can_interfaces[i];
-      real_buses_.push_back(std::make_unique<can::SocketCanBus>(settings_.can_interfaces[i]));
+      const can::CanEndpoint endpoint = can::parse_can_endpoint(settings_.can_interfaces[i]);
+      // A SocketCAN bus is known by its interface name; a tunnelled one keeps the plan's name.
+      if (endpoint.kind == can::CanEndpoint::Kind::kSocketCan) {
+        settings_.drives.buses[i].name = endpoint.interface;
+      }
+      real_buses_.push_back(can::open_can_bus(endpoint, settings_.drives.buses[i].name));
       buses_.push_back(real_buses_.back().get());
     }
     real_clock_ = std::make_unique<canopen::SteadyClock>();
@@ -115,21 +120,46 @@ bool Station::post(const controller::Command& command) noexcept {
   return channels_->commands.push(command);
 }
 
+namespace {
+
+// Every drive reports (by its statusword) that its power stage is off, or is in fault.
+bool drives_disabled(const StateSnapshot& s, std::size_t count) {
+  using canopen::Cia402State;
+  for (std::size_t j = 0; j < count && j < s.drives.size(); ++j) {
+    const auto state = static_cast<Cia402State>(s.drives[j].state);
+    if (state == Cia402State::kOperationEnabled || state == Cia402State::kQuickStopActive) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 void Station::shutdown() {
   if (!threaded_) return;
   using namespace std::chrono_literals;
   controller::Command stop;
   stop.kind = controller::CommandKind::kShutdown;
   post(stop);
-  // The controller brings motion to rest, then disables the drives; stop right after.
-  for (int i = 0; i < 200; ++i) {
+  // The controller ramps the torque down and brings motion to rest, then disables the drives;
+  // the loop runs until their statuswords confirm it (at most 2 s), then stops.
+  const auto give_up = std::chrono::steady_clock::now() + 2s;
+  while (std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(2ms);
-    if (channels_->state.load().mode == controller::Mode::kDisabled) break;
+    const StateSnapshot s = channels_->state.load();
+    if ((s.mode == controller::Mode::kDisabled || s.mode == controller::Mode::kFault) &&
+        drives_disabled(s, drives_->size())) {
+      break;
+    }
   }
-  std::this_thread::sleep_for(5ms);  // a few cycles to send the disabling controlwords
+  std::this_thread::sleep_for(5ms);  // a few more cycles of disabling controlwords
   loop_->request_stop();
   loop_->join();
   threaded_ = false;
+  // The control thread is gone: the buses are this thread's now.
+  for (const std::string& line : canopen::shut_down_drives(buses_, settings_.drives, *clock_))
+    shutdown_report_.push_back(line);
 }
 
 }  // namespace krhr::rt

@@ -30,8 +30,10 @@ struct StationSettings {
   config::DrivesConfig drives;
   sim::RobotDynamicsParams physics;
   controller::ControllerConfig controller;
-  std::vector<std::string> can_interfaces;  // empty: simulation
-  std::string can_trace_path;               // empty: no trace
+  // One --can entry per bus of the plan (can::parse_can_endpoint: a SocketCAN interface or
+  // udp://HOST:PORT?local=LPORT); empty: simulation.
+  std::vector<std::string> can_interfaces;
+  std::string can_trace_path;  // empty: no trace
   RealtimeRequest realtime;
   bool allow_non_rt = false;
   // Mode entered when the loop starts: hold (drives enabled, the robot held where it rests) or
@@ -60,8 +62,14 @@ class Station {
   // Real-time operation on the control thread. With real drives and no real-time scheduling,
   // refuses to start (started = false) unless allow_non_rt.
   ControlLoop::StartResult start();
-  // Stops motion (hold, then drives disabled), then ends the control thread.
+  // Stops motion (hold, torque ramped down, drives disabled and confirmed), ends the control
+  // thread, then hands the drives back (canopen::shut_down_drives): pre-operational, host
+  // heartbeat watch cleared, so the next start needs no power cycle.
   void shutdown();
+  // What shutdown() did with the drives, for the log.
+  [[nodiscard]] const std::vector<std::string>& shutdown_report() const noexcept {
+    return shutdown_report_;
+  }
 
   // Posts a command as the server would (single producer: callers serialise).
   bool post(const controller::Command& command) noexcept;
@@ -90,6 +98,7 @@ class Station {
   std::unique_ptr<canopen::Clock> real_clock_;
   canopen::Clock* clock_ = nullptr;
   canopen::BringUpReport report_;
+  std::vector<std::string> shutdown_report_;
   std::unique_ptr<canopen::DriveSet> drives_;
   std::unique_ptr<controller::Controller> controller_;
   std::unique_ptr<StationChannels> channels_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "control/canopen/emcy.hpp"
 #include "control/rt/kinematics_snapshot.hpp"
 
 namespace krhr::rt {
@@ -71,6 +72,8 @@ void StationTask::collect(const CycleInfo& info, controller::DriveFeedback& fb) 
     fb.fresh[j] = d.fresh;
     fb.enabled[j] = d.enabled();
     fb.faulted[j] = d.drive_fault();
+    fb.emcy_code[j] = d.emcy_code;
+    fb.emcy_text[j] = d.emcy_code != 0 ? canopen::emcy_code_text(d.emcy_code) : std::string_view{};
     silent = silent || d.host_fault();
   }
   fb.silent = silent;

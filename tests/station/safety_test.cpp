@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 #include "control/controller/fault_code.hpp"
 #include "tests/station/station_fixture.hpp"
@@ -140,6 +141,24 @@ TEST_F(Safety, ASilentDriveLeadsToARateLimitedDampedStopAndResetWorksWithoutRest
     EXPECT_FALSE(d.fault);
   EXPECT_GT(sim().dynamics().pose().p.z(), 0.2);
   EXPECT_EQ(apply(station_, set_mode(Mode::kGuide)).status, CommandStatus::kOk);
+}
+
+TEST_F(Safety, ADriveFaultNamesTheJointAndItsEmcy) {
+  krhr::rt::Event e;
+  while (station_.channels().events_for_store.pop(e)) {
+  }
+  sim().drive(4).set_fault(krhr::sim::InjectedFault::kOvercurrent, true);  // th_22
+  station_.run_for(0.05);
+  EXPECT_EQ(state().fault_code, static_cast<int>(FaultCode::kDriveFault));
+  std::string fault_text;
+  bool emcy_event = false;
+  while (station_.channels().events_for_store.pop(e)) {
+    if (e.kind == krhr::rt::EventKind::kFault) fault_text = std::string(e.text_view());
+    emcy_event = emcy_event || (e.kind == krhr::rt::EventKind::kEmcy && e.code == 0x2310);
+  }
+  EXPECT_TRUE(emcy_event);
+  EXPECT_NE(fault_text.find("joint th_22"), std::string::npos) << fault_text;
+  EXPECT_NE(fault_text.find("EMCY 0x2310 continuous overcurrent"), std::string::npos) << fault_text;
 }
 
 TEST_F(Safety, RefusesBadCommandsWithAReasonAndChangesNothing) {
