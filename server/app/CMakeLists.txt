@@ -10,9 +10,11 @@ add_executable(krhr
   workspace_command.cpp
   bus_plan_command.cpp
   sessions_command.cpp
+  sim_drives_command.cpp
+  drives_command.cpp
 )
 target_include_directories(krhr PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(krhr PRIVATE krhr_build_flags krhr_kinematics krhr_config krhr_canopen
+target_link_libraries(krhr PRIVATE krhr_build_flags krhr_kinematics krhr_config krhr_canopen krhr_sim
                                    krhr_station krhr_sim_config krhr_controller_config)
 target_link_libraries(krhr PRIVATE krhr_store krhr_server)
 set_target_properties(krhr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

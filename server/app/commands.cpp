@@ -8,6 +8,8 @@ int run_kin(std::span<const std::string_view> args);
 int run_workspace(std::span<const std::string_view> args);
 int run_bus_plan(std::span<const std::string_view> args);
 int run_sessions(std::span<const std::string_view> args);
+int run_sim_drives(std::span<const std::string_view> args);
+int run_drives(std::span<const std::string_view> args);
 
 std::span<const Command> commands() {
   static const Command kCommands[] = {
@@ -17,6 +19,9 @@ std::span<const Command> commands() {
       {"bus-plan", "print the worst-case CAN bus load of the drive plan; refuse one above 90 %",
        run_bus_plan},
       {"sessions", "list, show or export (CSV) the recorded sessions", run_sessions},
+      {"sim-drives", "serve the simulated drives on CAN buses (SocketCAN or cannelloni UDP)",
+       run_sim_drives},
+      {"drives", "scan or check real drives on the buses without enabling them", run_drives},
   };
   return kCommands;
 }

@@ -191,6 +191,8 @@ int run_station(std::span<const std::string_view> args) {
   web.stop();
   const bool ended_in_fault = station.channels().state.load().mode == controller::Mode::kFault;
   station.shutdown();
+  for (const auto& line : station.shutdown_report())
+    std::cout << "  " << line << "\n";
   logger.finish(ended_in_fault ? store::EndReason::kFaultExit : store::EndReason::kStopped);
   const rt::StateSnapshot last = station.channels().state.load();
   print_state(last);

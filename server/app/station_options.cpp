@@ -4,6 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
+
+#include "control/can/can_endpoint.hpp"
 
 namespace krhr::app {
 namespace {
@@ -38,13 +41,29 @@ std::vector<std::string> split_commas(std::string_view option, std::string_view 
     const std::size_t comma = text.find(',', start);
     const std::string_view item = text.substr(
         start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
-    if (item.empty()) throw UsageError(std::string(option) + " has an empty interface name");
+    if (item.empty()) throw UsageError(std::string(option) + " has an empty entry");
     out.emplace_back(item);
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
   return out;
 }
+
+}  // namespace
+
+std::vector<std::string> parse_can_list(std::string_view text) {
+  std::vector<std::string> entries = split_commas("--can", text);
+  for (const std::string& entry : entries) {
+    try {
+      (void)can::parse_can_endpoint(entry);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return entries;
+}
+
+namespace {
 
 // --allow-host: a host name or IP address as the Host header carries it, without the port.
 std::string parse_allowed_host(std::string_view text) {
@@ -91,8 +110,10 @@ station server.
 options:
   --config FILE        robot configuration (default: config/robot.json)
   --sim                simulated drives and robot (the default when no --can is given)
-  --can LIST           real CAN interfaces, comma separated, one per bus of the plan
-                       (e.g. can0,can1,can2)
+  --can LIST           real drives, one entry per bus of the plan, comma separated; an entry
+                       is a SocketCAN interface (can0) or udp://HOST:PORT?local=LPORT
+                       (cannelloni UDP: frames to HOST:PORT, received on LPORT), e.g.
+                       can0,can1,can2
   --can-trace FILE     record every CAN frame of every bus in candump log format
   --duration SECONDS   run this long, then stop the robot, disable the drives, exit 0
   --bind ADDRESS       address of the HTTP/WebSocket server (default 127.0.0.1)
@@ -152,7 +173,7 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
       flag();
       sim_given = true;
     } else if (arg == "--can") {
-      o.can_buses = split_commas(arg, next());
+      o.can_buses = parse_can_list(next());
     } else if (arg == "--can-trace") {
       o.can_trace_path = next();
     } else if (arg == "--duration") {

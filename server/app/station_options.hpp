@@ -14,7 +14,7 @@ struct StationOptions {
   std::string config_path;             // --config FILE (default: config/robot.json found near
                                        // the binary or the installed one)
   bool sim = true;                     // --sim (default when no --can is given)
-  std::vector<std::string> can_buses;  // --can can0,can1,can2
+  std::vector<std::string> can_buses;  // --can can0,can1,can2 or udp://HOST:PORT?local=LPORT,...
   std::string can_trace_path;          // --can-trace FILE
   std::optional<double> duration_s;    // --duration SECONDS
   std::string bind = "127.0.0.1";      // --bind ADDRESS
@@ -44,6 +44,9 @@ class UsageError : public std::runtime_error {
 };
 
 [[nodiscard]] StationOptions parse_station_options(std::span<const std::string_view> args);
+// A --can list: comma-separated entries, each an interface name or udp://HOST:PORT?local=LPORT
+// (can::parse_can_endpoint). Throws UsageError naming a bad entry and the allowed forms.
+[[nodiscard]] std::vector<std::string> parse_can_list(std::string_view text);
 [[nodiscard]] std::string_view station_usage();
 
 }  // namespace krhr::app

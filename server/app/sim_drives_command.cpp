@@ -1,0 +1,119 @@
+// `krhr sim-drives`: the simulated robot's drives (physics and bus included) served on real or
+// tunnelled CAN buses in wall-clock time, for any outside CANopen master (control/sim/
+// drive_server.hpp). SIGTERM or SIGINT ends it; so does --duration.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/can/can_endpoint.hpp"
+#include "control/config/drives_config.hpp"
+#include "control/config/robot_config.hpp"
+#include "control/config/sim_config.hpp"
+#include "control/sim/drive_server.hpp"
+#include "control/sim/simulated_robot.hpp"
+#include "server/app/cli_args.hpp"
+#include "server/app/commands.hpp"
+#include "server/app/config_location.hpp"
+
+namespace krhr::app {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: krhr sim-drives --can LIST [--config FILE] [--duration SECONDS]\n"
+    "\n"
+    "Serves the simulated robot's drives (CiA 402 drives with the robot's physics) on the given\n"
+    "buses in wall-clock time, so that any CANopen master can bring them up and drive them\n"
+    "(another krhr with --can, a cannelloni tunnel, node-canopen, ...). Runs until SIGTERM or\n"
+    "SIGINT, or --duration, then prints what it moved and exits 0.\n"
+    "\n"
+    "options:\n"
+    "  --can LIST          one entry per bus of the plan, comma separated: a SocketCAN\n"
+    "                      interface (vcan0) or udp://HOST:PORT?local=LPORT (cannelloni UDP:\n"
+    "                      frames to HOST:PORT, received on LPORT)\n"
+    "  --config FILE       robot configuration: geometry, drive plan, physics\n"
+    "                      (default: config/robot.json)\n"
+    "  --duration SECONDS  stop after this long\n"
+    "  --help              this text\n";
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) {
+  g_stop.store(true);
+}
+
+}  // namespace
+
+int run_sim_drives(std::span<const std::string_view> args) {
+  std::vector<std::string> entries;
+  std::string config_path;
+  std::optional<double> duration_s;
+  try {
+    ArgReader reader(args);
+    while (reader.more()) {
+      const std::string_view a = reader.option();
+      if (a == "--help" || a == "-h") {
+        std::cout << kUsage;
+        return 0;
+      }
+      if (a == "--can") {
+        entries = parse_can_list(reader.value());
+      } else if (a == "--config") {
+        config_path = std::string(reader.value());
+      } else if (a == "--duration") {
+        duration_s = parse_seconds(a, reader.value());
+      } else {
+        throw UsageError("unknown option '" + std::string(a) + "'");
+      }
+    }
+    if (entries.empty()) throw UsageError("--can is required (one entry per bus of the plan)");
+  } catch (const UsageError& e) {
+    std::cerr << "krhr sim-drives: " << e.what() << "\n\n" << kUsage;
+    return 2;
+  }
+  if (config_path.empty()) config_path = locate_data_path("config/robot.json").string();
+  const config::RobotConfig robot_config = config::load_robot_config(config_path);
+  const config::DrivesConfig drives = config::parse_drives_config(robot_config.raw, config_path);
+  const auto physics = config::sim_params_from_document(robot_config.raw, config_path);
+  if (entries.size() != drives.buses.size()) {
+    std::cerr << "krhr sim-drives: --can names " << entries.size()
+              << " buses but the drive plan has " << drives.buses.size()
+              << " (one entry per bus, in plan order)\n";
+    return 2;
+  }
+
+  sim::SimulatedRobot robot(robot_config.geometry, physics, drives);
+  std::vector<std::unique_ptr<can::CanBus>> outside;
+  std::vector<can::CanBus*> outside_ptrs;
+  for (std::size_t b = 0; b < entries.size(); ++b) {
+    outside.push_back(can::open_can_bus(can::parse_can_endpoint(entries[b]), drives.buses[b].name));
+    outside_ptrs.push_back(outside.back().get());
+  }
+  sim::DriveServer server(robot, outside_ptrs);
+  std::cout << "krhr sim-drives " << KRHR_VERSION << ": " << robot.drive_count()
+            << " simulated drives, config " << config_path << "\n";
+  for (std::size_t b = 0; b < entries.size(); ++b) {
+    std::string nodes;
+    for (const std::uint8_t n : drives.buses[b].nodes)
+      nodes += (nodes.empty() ? "" : ",") + std::to_string(n);
+    std::cout << "  " << drives.buses[b].name << ": nodes " << nodes << " on " << entries[b]
+              << "\n";
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::cout << "krhr sim-drives: serving\n" << std::flush;
+  std::optional<std::chrono::nanoseconds> duration;
+  if (duration_s) {
+    duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*duration_s * 1e9));
+  }
+  server.run(g_stop, duration);
+  for (const std::string& line : server.summary())
+    std::cout << "  " << line << "\n";
+  std::cout << "krhr sim-drives: stopped\n";
+  return 0;
+}
+
+}  // namespace krhr::app
