@@ -38,7 +38,9 @@ ObjectDictionary::ObjectDictionary(std::span<const ObjectEntry> entries) {
                                     " bytes, at most " + std::to_string(kMaxTextBytes) +
                                     " allowed");
       }
+      slot.text.reserve(kMaxTextBytes);  // a writable text changes without allocating
       slot.text = std::string(e.default_text);
+      slot.default_text = slot.text;
     } else {
       slot.meta.default_value = e.default_value & mask_of(e.type);
       const std::int64_t v = numeric_value(e.type, slot.meta.default_value);
@@ -131,6 +133,9 @@ SdoAbort ObjectDictionary::read(EntryId id, std::span<std::uint8_t> out,
 SdoAbort ObjectDictionary::check_download(EntryId id, std::size_t size) const noexcept {
   const ObjectEntry& m = slots_[id].meta;
   if (m.access != Access::kRw) return SdoAbort::kReadOnly;
+  if (m.type == DataType::kVisibleString) {
+    return size > kMaxTextBytes ? SdoAbort::kLengthTooHigh : SdoAbort::kNone;
+  }
   if (size != 0 && size != size_of(m.type)) {
     return size > size_of(m.type) ? SdoAbort::kLengthTooHigh : SdoAbort::kLengthTooLow;
   }
@@ -141,6 +146,12 @@ SdoAbort ObjectDictionary::write(EntryId id, std::span<const std::uint8_t> data)
   Slot& s = slots_[id];
   const ObjectEntry& m = s.meta;
   if (m.access != Access::kRw) return SdoAbort::kReadOnly;
+  if (m.type == DataType::kVisibleString) {
+    if (data.size() > kMaxTextBytes) return SdoAbort::kLengthTooHigh;
+    s.text.assign(data.begin(), data.end());  // within the reserved capacity
+    if (hooks_ != nullptr) hooks_->after_write(id);
+    return SdoAbort::kNone;
+  }
   if (data.size() != size_of(m.type)) return SdoAbort::kLengthMismatch;
   std::uint32_t raw = 0;
   for (std::size_t i = 0; i < data.size(); ++i)
@@ -160,7 +171,9 @@ SdoAbort ObjectDictionary::write(EntryId id, std::span<const std::uint8_t> data)
 void ObjectDictionary::restore_defaults(std::uint16_t first_index,
                                         std::uint16_t last_index) noexcept {
   for (Slot& s : slots_) {
-    if (s.meta.index >= first_index && s.meta.index <= last_index) s.value = s.meta.default_value;
+    if (s.meta.index < first_index || s.meta.index > last_index) continue;
+    s.value = s.meta.default_value;
+    if (s.meta.type == DataType::kVisibleString) s.text.assign(s.default_text);
   }
 }
 

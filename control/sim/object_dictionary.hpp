@@ -72,6 +72,7 @@ class ObjectDictionary {
     ObjectEntry meta;
     std::uint32_t value = 0;
     std::string text;
+    std::string default_text;
   };
   [[nodiscard]] std::size_t lower_bound(std::uint32_t key) const noexcept;
 

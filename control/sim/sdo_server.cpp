@@ -146,7 +146,8 @@ bool SdoServer::initiate_download(const can::CanFrame& request, can::CanFrame& r
     const std::size_t object_size = od_.size_bytes(id);
     std::size_t size = size_indicated ? 4 - ((command >> 2) & 0x03) : object_size;
     if (od_.entry(id).access != Access::kRw) return abort(SdoAbort::kReadOnly, response);
-    if (size == 0 || size > 4 || size != object_size)
+    const bool text = od_.entry(id).type == DataType::kVisibleString;
+    if (size == 0 || size > 4 || (!text && size != object_size))
       return abort(SdoAbort::kLengthMismatch, response);
     verdict = od_.write(id, std::span<const std::uint8_t>(request.data.data() + 4, size));
     if (verdict != SdoAbort::kNone) return abort(verdict, response);

@@ -85,6 +85,9 @@ std::vector<ObjectEntry> sim_drive_objects(const SimDriveConfig& c) {
   o.push_back(live(obj::kErrorRegister, D::kU8, PdoMapping::kNone));
   o.push_back(text(obj::kDeviceName, c.device_name));
   o.push_back(text(obj::kSoftwareVersion, c.software_version));
+  // Manufacturer-specific (simulation only): a label the host may store, e.g. the joint.
+  o.push_back(
+      ObjectEntry{obj::kLabel, 0, D::kVisibleString, Access::kRw, PdoMapping::kNone, 0, 0, 0, ""});
   o.push_back(constant(obj::kConsumerHeartbeat, 0, D::kU8, 1));
   // Bits 24..31 are reserved.
   o.push_back(writable(obj::kConsumerHeartbeat, 1, D::kU32, 0, 0, 0x00FFFFFF));

@@ -22,6 +22,7 @@ inline constexpr std::uint16_t kRpdoComm = 0x1400;  // + PDO number - 1
 inline constexpr std::uint16_t kRpdoMap = 0x1600;
 inline constexpr std::uint16_t kTpdoComm = 0x1800;
 inline constexpr std::uint16_t kTpdoMap = 0x1A00;
+inline constexpr std::uint16_t kLabel = 0x2F00;  // simulation only: VISIBLE_STRING, rw
 inline constexpr std::uint16_t kAbortConnectionOption = 0x6007;
 inline constexpr std::uint16_t kErrorCode = 0x603F;
 inline constexpr std::uint16_t kControlword = 0x6040;

@@ -262,3 +262,25 @@ TEST(SimDriveEpos4Like, KeepsAnErrorHistoryNewestFirstUntilClearedOrResetNode) {
 
 }  // namespace
 }  // namespace krhr::sim::test
+
+namespace krhr::sim::test {
+namespace {
+
+TEST(SimDriveSdo, AWritableTextTakesSegmentedDownloadsAndResetNodeRestoresIt) {
+  DriveBench bench(quiet_config());
+  // "th_22 leg 2" (11 bytes): initiate 0x21 with size, segments of 7 and 4 bytes.
+  can::CanFrame r = bench.exchange(bench.sdo_request(0x21, 0x2F00, 0, 11));
+  ASSERT_EQ(r.data[0], 0x60);
+  r = bench.exchange(frame(0x601, {0x00, 't', 'h', '_', '2', '2', ' ', 'l'}));
+  ASSERT_EQ(r.data[0], 0x20);
+  r = bench.exchange(frame(0x601, {0x10 | (3 << 1) | 1, 'e', 'g', ' ', '2', 0, 0, 0}));
+  ASSERT_EQ(r.data[0], 0x30);
+  const SdoReply text = bench.upload(0x2F00, 0);
+  EXPECT_EQ(std::string(text.data.begin(), text.data.end()), "th_22 leg 2");
+  bench.nmt(0x81);
+  bench.drain();
+  EXPECT_TRUE(bench.upload(0x2F00, 0).data.empty());
+}
+
+}  // namespace
+}  // namespace krhr::sim::test
