@@ -1,6 +1,9 @@
 #include "control/sim/bus_bridge.hpp"
 
 namespace krhr::sim {
+namespace {
+constexpr std::uint32_t kSyncId = 0x080;
+}  // namespace
 
 BusBridge::BusBridge(can::VirtualBus& bus, can::CanBus& outside) : bus_(bus), outside_(outside) {
   bus_.attach(*this);
@@ -25,6 +28,7 @@ std::size_t BusBridge::pump() noexcept {
   std::size_t moved = 0;
   can::CanFrame frame;
   while (outside_.receive(frame)) {
+    if (on_sync_ && frame.id == kSyncId && !frame.rtr) on_sync_();
     bus_.transmit_from_node(*this, frame);
     ++moved;
   }

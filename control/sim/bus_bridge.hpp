@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "control/can/can_bus.hpp"
 #include "control/can/virtual_bus.hpp"
@@ -20,8 +21,11 @@ class BusBridge final : public can::VirtualNode {
 
   void on_frame(can::VirtualBus& bus, const can::CanFrame& frame) noexcept override;
 
-  // Moves what has arrived outside onto the simulated bus; returns how many frames.
+  // Moves what has arrived outside onto the simulated bus; returns how many frames. A SYNC
+  // (COB-ID 0x080) first calls the hook set with on_sync(), if any.
   std::size_t pump() noexcept;
+  // Set-up time: called for every SYNC from outside, before the simulated nodes see it.
+  void on_sync(std::function<void()> hook) { on_sync_ = std::move(hook); }
 
   struct Counters {
     std::uint64_t frames_out = 0;  // simulated bus -> outside
@@ -35,6 +39,7 @@ class BusBridge final : public can::VirtualNode {
  private:
   can::VirtualBus& bus_;
   can::CanBus& outside_;
+  std::function<void()> on_sync_;
   Counters counters_;
 };
 

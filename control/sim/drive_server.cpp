@@ -1,5 +1,7 @@
 #include "control/sim/drive_server.hpp"
 
+#include <poll.h>
+
 #include <cstdio>
 #include <stdexcept>
 
@@ -9,6 +11,42 @@ using Clock = std::chrono::steady_clock;
 
 double ms(std::chrono::nanoseconds t) {
   return static_cast<double>(t.count()) * 1e-6;
+}
+
+const char* name_of(NmtState s) {
+  switch (s) {
+    case NmtState::kInitialising:
+      return "initialising";
+    case NmtState::kStopped:
+      return "stopped";
+    case NmtState::kOperational:
+      return "operational";
+    case NmtState::kPreOperational:
+      return "pre-operational";
+  }
+  return "?";
+}
+
+const char* name_of(Cia402State s) {
+  switch (s) {
+    case Cia402State::kNotReadyToSwitchOn:
+      return "not ready to switch on";
+    case Cia402State::kSwitchOnDisabled:
+      return "switch on disabled";
+    case Cia402State::kReadyToSwitchOn:
+      return "ready to switch on";
+    case Cia402State::kSwitchedOn:
+      return "switched on";
+    case Cia402State::kOperationEnabled:
+      return "operation enabled";
+    case Cia402State::kQuickStopActive:
+      return "quick stop active";
+    case Cia402State::kFaultReactionActive:
+      return "fault reaction active";
+    case Cia402State::kFault:
+      return "fault";
+  }
+  return "?";
 }
 }  // namespace
 
@@ -21,14 +59,36 @@ DriveServer::DriveServer(SimulatedRobot& robot, std::span<can::CanBus* const> ou
                                 " outside buses for the " + std::to_string(buses.size()) +
                                 " buses of the drive plan (one per bus, in plan order)");
   }
-  for (std::size_t b = 0; b < buses.size(); ++b)
+  syncs_.assign(buses.size(), 0);
+  for (const int fd : options_.wait_fds)
+    poll_fds_.push_back(pollfd{fd, POLLIN, 0});
+  for (std::size_t b = 0; b < buses.size(); ++b) {
     bridges_.push_back(std::make_unique<BusBridge>(*buses[b], *outside[b]));
+    bridges_.back()->on_sync([this, b] { on_sync(b); });
+  }
+}
+
+void DriveServer::on_sync(std::size_t bus) noexcept {
+  ++syncs_[bus];
+  while (stats_.mechanics_steps < syncs_[bus]) {
+    robot_.step_mechanics();
+    ++stats_.mechanics_steps;
+  }
+}
+
+void DriveServer::wait_for_frames() noexcept {
+  if (poll_fds_.empty()) {
+    // The first bus only; the others are looked at right after (their frames wait at most one
+    // poll step).
+    (void)bridges_.front()->outside().wait_readable(options_.poll_step);
+    return;
+  }
+  const timespec ts{0, static_cast<long>(options_.poll_step.count())};
+  (void)::ppoll(poll_fds_.data(), poll_fds_.size(), &ts, nullptr);
 }
 
 void DriveServer::turn(Clock::time_point& last) noexcept {
-  // Wait on the first bus; the others are looked at right after (their frames wait at most
-  // one poll step).
-  (void)bridges_.front()->outside().wait_readable(options_.poll_step);
+  wait_for_frames();
   const Clock::time_point now = Clock::now();
   auto gap = std::chrono::duration_cast<std::chrono::nanoseconds>(now - last);
   last = now;
@@ -40,7 +100,7 @@ void DriveServer::turn(Clock::time_point& last) noexcept {
     stats_.paused += gap - options_.max_catch_up;
     gap = options_.max_catch_up;
   }
-  robot_.advance_to(robot_.now() + gap);
+  robot_.advance_timers_to(robot_.now() + gap);
   for (auto& bridge : bridges_)
     (void)bridge->pump();
   // The robot's own host ports hear everything too; nobody reads them here.
@@ -78,11 +138,25 @@ std::vector<std::string> DriveServer::summary() const {
                   static_cast<unsigned long long>(c.outside_events));
     lines.emplace_back(line);
   }
+  // Where each drive was left: the outside master's shutdown shows here.
+  for (const can::VirtualBus* bus : buses) {
+    std::string line = bus->name() + " drives:";
+    for (std::size_t j = 0; j < robot_.drive_count(); ++j) {
+      const SimDrive& d = robot_.drive(j);
+      if (d.bus() != bus) continue;
+      const ObjectDictionary& od = d.dictionary();
+      const bool watching = od.value(od.find(obj::kConsumerHeartbeat, 1)) != 0;
+      line += " node " + std::to_string(d.node_id()) + " " + name_of(d.nmt_state()) + ", " +
+              name_of(d.cia402_state()) + (watching ? ", watching the host" : "") + ";";
+    }
+    lines.push_back(line);
+  }
   char line[200];
   std::snprintf(line, sizeof line,
-                "served %.3f s in %llu turns; %llu stalls above %.0f ms (longest %.1f ms, "
-                "%.1f ms paused)",
+                "served %.3f s in %llu turns, %llu periods of mechanics; %llu stalls above "
+                "%.0f ms (longest %.1f ms, %.1f ms paused)",
                 ms(stats_.served) * 1e-3, static_cast<unsigned long long>(stats_.turns),
+                static_cast<unsigned long long>(stats_.mechanics_steps),
                 static_cast<unsigned long long>(stats_.stalls), ms(options_.max_catch_up),
                 ms(stats_.longest_gap), ms(stats_.paused));
   lines.emplace_back(line);

@@ -71,6 +71,7 @@ class SimDrive final : public can::VirtualNode, private ObjectDictionaryHooks {
 
   // Observation.
   [[nodiscard]] std::uint8_t node_id() const noexcept { return config_.node_id; }
+  [[nodiscard]] const can::VirtualBus* bus() const noexcept { return bus_; }
   [[nodiscard]] NmtState nmt_state() const noexcept { return nmt_; }
   [[nodiscard]] Cia402State cia402_state() const noexcept { return cia402_.state(); }
   [[nodiscard]] std::uint16_t statusword() const noexcept;

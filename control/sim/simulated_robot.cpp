@@ -146,6 +146,24 @@ void SimulatedRobot::step_physics(double dt_s) noexcept {
   status_ = dynamics_.step(dt_s, torque, last_hand_);
 }
 
+void SimulatedRobot::step_mechanics() noexcept {
+  step_physics(static_cast<double>(max_step_.count()) * 1e-9);
+  const kin::Theta& th = dynamics_.theta();
+  const kin::Theta& thd = dynamics_.theta_dot();
+  for (std::size_t j = 0; j < drives_.size(); ++j)
+    drives_[j]->set_motor_state(th[static_cast<int>(j)], live_ ? thd[static_cast<int>(j)] : 0.0);
+}
+
+void SimulatedRobot::advance_timers_to(std::chrono::nanoseconds t) noexcept {
+  if (t <= now_) return;
+  const auto dt = t - now_;
+  now_ = t;
+  for (auto& d : drives_)
+    d->advance_time(dt);
+  for (auto& bus : buses_)
+    bus->advance_time(dt);
+}
+
 void SimulatedRobot::advance_to(std::chrono::nanoseconds t) noexcept {
   while (now_ < t) {
     // The mechanics integrate in whole steps (one control period); the drives' timers and the
@@ -153,22 +171,11 @@ void SimulatedRobot::advance_to(std::chrono::nanoseconds t) noexcept {
     // physics and sees the same robot.
     const auto next_physics = physics_time_ + max_step_;
     const auto until = std::min(t, next_physics);
-    const auto dt = until - now_;
-    now_ = until;
-    if (now_ == next_physics) {
-      step_physics(static_cast<double>(max_step_.count()) * 1e-9);
+    if (until == next_physics) {
+      step_mechanics();
       physics_time_ = next_physics;
-      const kin::Theta& th = dynamics_.theta();
-      const kin::Theta& thd = dynamics_.theta_dot();
-      for (std::size_t j = 0; j < drives_.size(); ++j) {
-        drives_[j]->set_motor_state(th[static_cast<int>(j)],
-                                    live_ ? thd[static_cast<int>(j)] : 0.0);
-      }
     }
-    for (auto& d : drives_)
-      d->advance_time(dt);
-    for (auto& bus : buses_)
-      bus->advance_time(dt);
+    advance_timers_to(until);
   }
 }
 

@@ -52,6 +52,11 @@ class SimulatedRobot {
   // Runs the drives' timers and the buses up to `t` and integrates the mechanics in whole
   // steps of one control period up to it (no-op when t is not in the future). Allocation-free.
   void advance_to(std::chrono::nanoseconds t) noexcept;
+  // The two halves of advance_to(), for a server paced by an outside master (DriveServer):
+  // the drives' timers and the buses up to `t` without mechanics, and one control period of
+  // mechanics.
+  void advance_timers_to(std::chrono::nanoseconds t) noexcept;
+  void step_mechanics() noexcept;
 
   void set_hand(const HandInput& hand) noexcept { hand_ = hand; }
   [[nodiscard]] const HandInput& hand() const noexcept { return hand_; }
@@ -60,6 +65,7 @@ class SimulatedRobot {
 
   [[nodiscard]] const RobotDynamics& dynamics() const noexcept { return dynamics_; }
   [[nodiscard]] SimDrive& drive(std::size_t joint) noexcept { return *drives_[joint]; }
+  [[nodiscard]] const SimDrive& drive(std::size_t joint) const noexcept { return *drives_[joint]; }
   [[nodiscard]] std::size_t drive_count() const noexcept { return drives_.size(); }
   [[nodiscard]] bool physics_live() const noexcept { return live_; }
   [[nodiscard]] DynamicsStatus physics_status() const noexcept { return status_; }
