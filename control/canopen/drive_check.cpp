@@ -5,10 +5,13 @@
 
 #include "control/canopen/drive_set.hpp"
 #include "control/canopen/emcy.hpp"
+#include "control/canopen/sdo_client.hpp"
 #include "control/canopen/shut_down.hpp"
 
 namespace krhr::canopen {
 namespace {
+
+constexpr std::uint16_t kErrorCode = 0x603F;  // CiA 402: the last error
 
 std::string node_name(const CheckedDrive& d) {
   return "node " + std::to_string(d.bring_up.node) + " on " + d.bus_name;
@@ -75,6 +78,19 @@ CheckReport check_drives(std::span<can::CanBus* const> buses, const config::Driv
       std::any_of(up.nodes.begin(), up.nodes.end(), [](const NodeBringUp& n) { return n.ok(); });
   if (any_up && cycles > 0) run_exchange(buses, config, clock, wait_until, cycles, report);
 
+  // A drive in fault says why in 0x603F (CiA 402 error code) when no EMCY came during the run.
+  for (CheckedDrive& d : report.drives) {
+    const bool fault =
+        d.state == Cia402State::kFault || d.state == Cia402State::kFaultReactionActive;
+    if (!d.bring_up.ok() || !fault || d.emcy_code != 0) continue;
+    SdoClient sdo(*buses[d.bring_up.bus], d.bring_up.node, clock,
+                  std::chrono::milliseconds(config.sdo_timeout_ms));
+    try {
+      d.emcy_code = sdo.read<std::uint16_t>(kErrorCode, 0);
+    } catch (const SdoError& e) {
+      report.lines.push_back(e.what());
+    }
+  }
   for (CheckedDrive& d : report.drives) {
     if (!d.bring_up.ok() || cycles == 0) continue;
     if (d.fresh == 0 && d.late == 0) d.problems.push_back("no TPDO1 answered SYNC");
@@ -88,7 +104,7 @@ CheckReport check_drives(std::span<can::CanBus* const> buses, const config::Driv
       char code[8];
       std::snprintf(code, sizeof code, "0x%04X", static_cast<unsigned>(d.emcy_code));
       d.problems.push_back(std::string("in CiA 402 fault") +
-                           (d.emcy_code != 0 ? std::string(" (last EMCY ") + code + " " +
+                           (d.emcy_code != 0 ? std::string(" (last error ") + code + " " +
                                                    std::string(emcy_code_text(d.emcy_code)) + ")"
                                              : std::string()) +
                            ": reset it (controlword 0x80) or clear its cause");

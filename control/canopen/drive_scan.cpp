@@ -48,6 +48,15 @@ std::string hex(std::uint32_t v, int digits = 8) {
   return buf;
 }
 
+// When the reading is the configured motor under the other unit, say which unit to configure.
+std::string unit_hint(std::uint32_t counts, const config::DrivesConfig& c) {
+  if (counts == std::uint64_t{c.rated_torque_mNm} * 1000) {
+    return " (set drives.rated_torque_unit to \"uNm\")";
+  }
+  if (counts == c.rated_torque_mNm) return " (set drives.rated_torque_unit to \"mNm\")";
+  return "";
+}
+
 std::string pad(std::string s, std::size_t width) {
   if (s.size() < width) s.append(width - s.size(), ' ');
   return s;
@@ -138,22 +147,31 @@ std::vector<std::string> format_scan(const ScanReport& report, const config::Dri
   const auto opt_hex = [](const std::optional<std::uint32_t>& v) {
     return v ? hex(*v) : std::string("-");
   };
-  lines.push_back(pad("bus", 7) + pad("node", 5) + pad("plan", 5) + pad("vendor", 11) +
-                  pad("product", 11) + pad("revision", 11) + pad("serial", 11) +
-                  pad("device name", 17) + pad("software", 17) + pad("CST", 4) + pad("0x6076", 9) +
-                  "errors");
+  std::vector<std::vector<std::string>> table = {{"bus", "node", "plan", "vendor", "product",
+                                                  "revision", "serial", "device name", "software",
+                                                  "CST", "0x6076", "errors"}};
   for (const ScannedNode& n : report.nodes) {
-    std::string modes = n.supported_modes ? (n.supports_cst() ? "yes" : "NO") : "-";
-    std::string torque = n.rated_torque ? std::to_string(*n.rated_torque) : "-";
     std::string errors = "-";
     if (n.errors) errors = n.errors->empty() ? "none" : std::to_string(n.errors->size());
-    lines.push_back(pad(n.bus_name, 7) + pad(std::to_string(n.node), 5) +
-                    pad(n.configured ? "yes" : "no", 5) + pad(opt_hex(n.identity[0]), 11) +
-                    pad(opt_hex(n.identity[1]), 11) + pad(opt_hex(n.identity[2]), 11) +
-                    pad(opt_hex(n.identity[3]), 11) + pad(n.device_name.value_or("-"), 17) +
-                    pad(n.software_version.value_or("-"), 17) + pad(modes, 4) + pad(torque, 9) +
-                    errors);
+    table.push_back({n.bus_name, std::to_string(n.node), n.configured ? "yes" : "no",
+                     opt_hex(n.identity[0]), opt_hex(n.identity[1]), opt_hex(n.identity[2]),
+                     opt_hex(n.identity[3]), n.device_name.value_or("-"),
+                     n.software_version.value_or("-"),
+                     n.supported_modes ? (n.supports_cst() ? "yes" : "NO") : "-",
+                     n.rated_torque ? std::to_string(*n.rated_torque) : "-", errors});
   }
+  std::vector<std::size_t> width(table.front().size(), 0);
+  for (const auto& row : table) {
+    for (std::size_t i = 0; i < row.size(); ++i)
+      width[i] = std::max(width[i], row[i].size());
+  }
+  for (const auto& row : table) {
+    std::string line;
+    for (std::size_t i = 0; i < row.size(); ++i)
+      line += i + 1 < row.size() ? pad(row[i], width[i] + 2) : row[i];
+    lines.push_back(line);
+  }
+  std::size_t torque_matches = 0;
   for (const ScannedNode& n : report.nodes) {
     const std::string who = "node " + std::to_string(n.node) + " on " + n.bus_name;
     if (n.supported_modes && !n.supports_cst()) {
@@ -161,18 +179,22 @@ std::vector<std::string> format_scan(const ScanReport& report, const config::Dri
                       " lacks cyclic synchronous torque (bit 9): krhr cannot drive it");
     }
     if (n.rated_torque && n.configured) {
-      char buf[240];
-      const bool ok = *n.rated_torque == c.rated_torque_counts();
-      std::snprintf(buf, sizeof buf,
-                    "%s: 0x6076 = %u, i.e. %g N m read as mN m (CiA 402) or %g N m read as uN m; "
-                    "the configuration expects %llu (%u mN m in %s): %s",
-                    who.c_str(), static_cast<unsigned>(*n.rated_torque), *n.rated_torque * 1e-3,
-                    *n.rated_torque * 1e-6,
-                    static_cast<unsigned long long>(c.rated_torque_counts()),
-                    static_cast<unsigned>(c.rated_torque_mNm),
-                    std::string(config::to_string(c.rated_torque_unit)).c_str(),
-                    ok ? "matches" : "DIFFERS, bring-up will refuse it");
-      lines.emplace_back(buf);
+      if (*n.rated_torque == c.rated_torque_counts()) {
+        ++torque_matches;
+      } else {
+        char buf[240];
+        std::snprintf(buf, sizeof buf,
+                      "%s: 0x6076 = %u, i.e. %g N m read as mN m (CiA 402) or %g N m read as uN m; "
+                      "the configuration expects %llu (%u mN m in %s): DIFFERS, bring-up will "
+                      "refuse it%s",
+                      who.c_str(), static_cast<unsigned>(*n.rated_torque), *n.rated_torque * 1e-3,
+                      *n.rated_torque * 1e-6,
+                      static_cast<unsigned long long>(c.rated_torque_counts()),
+                      static_cast<unsigned>(c.rated_torque_mNm),
+                      std::string(config::to_string(c.rated_torque_unit)).c_str(),
+                      unit_hint(*n.rated_torque, c).c_str());
+        lines.emplace_back(buf);
+      }
     }
     if (n.errors && !n.errors->empty()) {
       std::string list;
@@ -185,6 +207,12 @@ std::vector<std::string> format_scan(const ScanReport& report, const config::Dri
     }
     for (const std::string& p : n.problems)
       lines.push_back(p);
+  }
+  if (torque_matches > 0) {
+    lines.push_back("0x6076 = " + std::to_string(c.rated_torque_counts()) + " on " +
+                    std::to_string(torque_matches) + " configured nodes: matches " +
+                    std::to_string(c.rated_torque_mNm) + " mN m counted in " +
+                    std::string(config::to_string(c.rated_torque_unit)));
   }
   for (const NodeAddress& m : report.missing) {
     lines.push_back("configured but silent: node " + std::to_string(m.node) + " on " + m.bus_name +

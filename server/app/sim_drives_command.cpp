@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "control/can/can_endpoint.hpp"
+#include "control/can/socketcan_bus.hpp"
+#include "control/can/udp_can_bus.hpp"
 #include "control/config/drives_config.hpp"
 #include "control/config/robot_config.hpp"
 #include "control/config/sim_config.hpp"
@@ -92,7 +94,16 @@ int run_sim_drives(std::span<const std::string_view> args) {
     outside.push_back(can::open_can_bus(can::parse_can_endpoint(entries[b]), drives.buses[b].name));
     outside_ptrs.push_back(outside.back().get());
   }
-  sim::DriveServer server(robot, outside_ptrs);
+  sim::DriveServer::Options server_options;
+  for (can::CanBus* bus : outside_ptrs) {
+    if (const auto* udp = dynamic_cast<can::UdpCanBus*>(bus)) {
+      server_options.wait_fds.push_back(udp->fd());
+    } else if (const auto* socketcan = dynamic_cast<can::SocketCanBus*>(bus)) {
+      server_options.wait_fds.push_back(socketcan->fd());
+    }
+  }
+  if (server_options.wait_fds.size() != outside_ptrs.size()) server_options.wait_fds.clear();
+  sim::DriveServer server(robot, outside_ptrs, server_options);
   std::cout << "krhr sim-drives " << KRHR_VERSION << ": " << robot.drive_count()
             << " simulated drives, config " << config_path << "\n";
   for (std::size_t b = 0; b < entries.size(); ++b) {

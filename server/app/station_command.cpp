@@ -89,12 +89,29 @@ server::SessionApiOptions session_api_options(const rt::Station& station,
   return o;
 }
 
+// What the feedback PDOs did over the run, summed over the drives (figures for the log).
+void print_feedback(rt::Station& station) {
+  std::uint64_t fresh = 0;
+  std::uint64_t stale = 0;
+  std::uint64_t late = 0;
+  for (const canopen::DriveFeedback& d : station.drives().feedback()) {
+    fresh += d.fresh_cycles;
+    stale += d.stale_cycles;
+    late += d.late_frames;
+  }
+  std::cout << "krhr: feedback PDOs of " << station.drives().size() << " drives: " << fresh
+            << " in time, " << stale << " missing at the deadline, " << late << " arrived late\n";
+}
+
 void print_state(const rt::StateSnapshot& s) {
+  char mode[24];
+  std::snprintf(mode, sizeof mode, s.mode == controller::Mode::kFault ? "%s(%u)" : "%s",
+                controller::to_string(s.mode).data(), static_cast<unsigned>(s.fault_code));
   std::printf(
       "t=%8.3f s  mode=%-8s p=[%+.4f %+.4f %+.4f] m  q=[%+.4f %+.4f %+.4f %+.4f]  "
       "gripper=%.4f m  margin=%.3f\n",
-      s.t_s, controller::to_string(s.mode).data(), s.p[0], s.p[1], s.p[2], s.quat_wxyz[0],
-      s.quat_wxyz[1], s.quat_wxyz[2], s.quat_wxyz[3], s.gripper_opening_m, s.worst_margin);
+      s.t_s, mode, s.p[0], s.p[1], s.p[2], s.quat_wxyz[0], s.quat_wxyz[1], s.quat_wxyz[2],
+      s.quat_wxyz[3], s.gripper_opening_m, s.worst_margin);
   std::fflush(stdout);
 }
 
@@ -196,6 +213,7 @@ int run_station(std::span<const std::string_view> args) {
   logger.finish(ended_in_fault ? store::EndReason::kFaultExit : store::EndReason::kStopped);
   const rt::StateSnapshot last = station.channels().state.load();
   print_state(last);
+  print_feedback(station);
   std::cout << "krhr: stopped after " << last.timing.cycles << " cycles, " << last.timing.overruns
             << " overruns, wake-up latency p99 " << last.timing.latency_p99_us << " us, max "
             << last.timing.latency_max_us << " us\n";
