@@ -14,3 +14,5 @@ krhr_add_gtest(NAME sim_drive_alloc_test SOURCES sim_drive_alloc_test.cpp
 krhr_add_gtest(NAME dynamics_test SOURCES dynamics_test.cpp LIBS krhr_sim krhr_alloc_counter)
 krhr_add_gtest(NAME virtual_hand_test SOURCES virtual_hand_test.cpp LIBS krhr_sim)
 krhr_add_gtest(NAME sim_config_test SOURCES sim_config_test.cpp LIBS krhr_sim_config)
+krhr_add_gtest(NAME drive_tools_test SOURCES drive_tools_test.cpp LIBS krhr_sim krhr_canopen)
+krhr_add_gtest(NAME drive_server_test SOURCES drive_server_test.cpp LIBS krhr_sim krhr_canopen)
