@@ -3,6 +3,7 @@ add_library(krhr_can STATIC
   can_endpoint.cpp
   can_trace.cpp
   cannelloni_codec.cpp
+  fd_wait.cpp
   socketcan_bus.cpp
   socketcan_codec.cpp
   trace_recorder.cpp

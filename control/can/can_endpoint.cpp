@@ -109,7 +109,11 @@ CanEndpoint parse_can_endpoint(std::string_view entry) {
   return e;
 }
 
-std::unique_ptr<CanBus> open_can_bus(const CanEndpoint& endpoint, std::string_view bus_name) {
+std::string bus_name_for(const CanEndpoint& endpoint, std::string_view plan_name) {
+  return endpoint.kind == CanEndpoint::Kind::kSocketCan ? endpoint.interface : std::string(plan_name);
+}
+
+std::unique_ptr<CanBus> open_can_bus(const CanEndpoint& endpoint, std::string_view plan_name) {
   if (endpoint.kind == CanEndpoint::Kind::kSocketCan) {
     return std::make_unique<SocketCanBus>(endpoint.interface);
   }
@@ -117,7 +121,7 @@ std::unique_ptr<CanBus> open_can_bus(const CanEndpoint& endpoint, std::string_vi
   udp.host = endpoint.host;
   udp.port = endpoint.port;
   udp.local_port = endpoint.local_port;
-  return std::make_unique<UdpCanBus>(std::string(bus_name), udp);
+  return std::make_unique<UdpCanBus>(bus_name_for(endpoint, plan_name), udp);
 }
 
 }  // namespace krhr::can

@@ -31,10 +31,13 @@ struct CanEndpoint {
 // Throws std::invalid_argument naming the entry, what is wrong and the allowed forms.
 [[nodiscard]] CanEndpoint parse_can_endpoint(std::string_view entry);
 
-// Opens the bus. `bus_name` is the name of the plan's bus (the trace and DriveSet name): a
-// SocketCAN bus is named after its interface, a UDP bus after `bus_name`. Throws
-// std::runtime_error naming the entry when it cannot be opened.
+// The name the bus goes by (traces, DriveSet, messages): a SocketCAN bus its interface's, a
+// tunnelled one the name of the plan's bus it serves.
+[[nodiscard]] std::string bus_name_for(const CanEndpoint& endpoint, std::string_view plan_name);
+
+// Opens the bus, named bus_name_for(endpoint, plan_name). Throws std::runtime_error naming the
+// entry when it cannot be opened.
 [[nodiscard]] std::unique_ptr<CanBus> open_can_bus(const CanEndpoint& endpoint,
-                                                   std::string_view bus_name);
+                                                   std::string_view plan_name);
 
 }  // namespace krhr::can

@@ -11,10 +11,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <stdexcept>
 #include <utility>
 
+#include "control/can/fd_wait.hpp"
 #include "control/can/socketcan_codec.hpp"
 
 namespace krhr::can {
@@ -37,12 +37,6 @@ class FdGuard {
 
 void check(bool ok, const std::string& name, std::string_view step) {
   if (!ok) throw std::runtime_error(describe_open_failure(name, step, errno));
-}
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
 }
 
 }  // namespace
@@ -183,21 +177,11 @@ bool SocketCanBus::poll_event(BusEvent& event) noexcept {
 
 bool SocketCanBus::wait_readable(std::chrono::nanoseconds timeout) noexcept {
   if (!stash_.empty()) return true;
-  const std::int64_t deadline = monotonic_ns() + std::max<std::int64_t>(timeout.count(), 0);
-  pollfd p{fd_, POLLIN, 0};
-  for (;;) {
-    const std::int64_t left = std::max<std::int64_t>(deadline - monotonic_ns(), 0);
-    const timespec ts{static_cast<time_t>(left / 1'000'000'000),
-                      static_cast<long>(left % 1'000'000'000)};
-    const int r = ::ppoll(&p, 1, &ts, nullptr);
-    if (r > 0) return (p.revents & POLLIN) != 0;
-    if (r == 0) return false;
-    if (errno != EINTR) {
-      last_errno_ = errno;
-      raise(BusEventKind::kTransceiverError, static_cast<std::uint32_t>(last_errno_));
-      return false;
-    }
-  }
+  const int r = wait_fd_readable(fd_, timeout);
+  if (r >= 0) return (r & POLLIN) != 0;
+  last_errno_ = -r;
+  raise(BusEventKind::kTransceiverError, static_cast<std::uint32_t>(last_errno_));
+  return false;
 }
 
 void SocketCanBus::set_filters(std::span<const CanFilter> filters) {

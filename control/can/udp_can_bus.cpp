@@ -11,10 +11,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <stdexcept>
 #include <utility>
 
+#include "control/can/fd_wait.hpp"
 #include "control/can/socketcan_codec.hpp"
 
 namespace krhr::can {
@@ -24,12 +24,6 @@ std::string format_endpoint(const UdpEndpoint& e) {
   const bool v6 = e.host.find(':') != std::string::npos;
   return "udp://" + (v6 ? "[" + e.host + "]" : e.host) + ":" + std::to_string(e.port) +
          "?local=" + std::to_string(e.local_port);
-}
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
 }
 
 bool is_loopback(const sockaddr* addr) {
@@ -245,20 +239,10 @@ bool UdpCanBus::poll_event(BusEvent& event) noexcept {
 
 bool UdpCanBus::wait_readable(std::chrono::nanoseconds timeout) noexcept {
   if (!stash_.empty()) return true;
-  const std::int64_t deadline = monotonic_ns() + std::max<std::int64_t>(timeout.count(), 0);
-  pollfd p{fd_, POLLIN, 0};
-  for (;;) {
-    const std::int64_t left = std::max<std::int64_t>(deadline - monotonic_ns(), 0);
-    const timespec ts{static_cast<time_t>(left / 1'000'000'000),
-                      static_cast<long>(left % 1'000'000'000)};
-    const int r = ::ppoll(&p, 1, &ts, nullptr);
-    if (r > 0) return (p.revents & (POLLIN | POLLERR)) != 0;
-    if (r == 0) return false;
-    if (errno != EINTR) {
-      raise(BusEventKind::kTransceiverError, static_cast<std::uint32_t>(errno));
-      return false;
-    }
-  }
+  const int r = wait_fd_readable(fd_, timeout);
+  if (r >= 0) return (r & (POLLIN | POLLERR)) != 0;
+  raise(BusEventKind::kTransceiverError, static_cast<std::uint32_t>(-r));
+  return false;
 }
 
 void UdpCanBus::set_filters(std::span<const CanFilter> filters) {

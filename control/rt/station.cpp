@@ -41,11 +41,9 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
     }
     for (std::size_t i = 0; i < settings_.can_interfaces.size(); ++i) {
       const can::CanEndpoint endpoint = can::parse_can_endpoint(settings_.can_interfaces[i]);
-      // A SocketCAN bus is known by its interface name; a tunnelled one keeps the plan's name.
-      if (endpoint.kind == can::CanEndpoint::Kind::kSocketCan) {
-        settings_.drives.buses[i].name = endpoint.interface;
-      }
-      real_buses_.push_back(can::open_can_bus(endpoint, settings_.drives.buses[i].name));
+      std::string& name = settings_.drives.buses[i].name;
+      name = can::bus_name_for(endpoint, name);
+      real_buses_.push_back(can::open_can_bus(endpoint, name));
       buses_.push_back(real_buses_.back().get());
     }
     real_clock_ = std::make_unique<canopen::SteadyClock>();

@@ -13,41 +13,6 @@ double ms(std::chrono::nanoseconds t) {
   return static_cast<double>(t.count()) * 1e-6;
 }
 
-const char* name_of(NmtState s) {
-  switch (s) {
-    case NmtState::kInitialising:
-      return "initialising";
-    case NmtState::kStopped:
-      return "stopped";
-    case NmtState::kOperational:
-      return "operational";
-    case NmtState::kPreOperational:
-      return "pre-operational";
-  }
-  return "?";
-}
-
-const char* name_of(Cia402State s) {
-  switch (s) {
-    case Cia402State::kNotReadyToSwitchOn:
-      return "not ready to switch on";
-    case Cia402State::kSwitchOnDisabled:
-      return "switch on disabled";
-    case Cia402State::kReadyToSwitchOn:
-      return "ready to switch on";
-    case Cia402State::kSwitchedOn:
-      return "switched on";
-    case Cia402State::kOperationEnabled:
-      return "operation enabled";
-    case Cia402State::kQuickStopActive:
-      return "quick stop active";
-    case Cia402State::kFaultReactionActive:
-      return "fault reaction active";
-    case Cia402State::kFault:
-      return "fault";
-  }
-  return "?";
-}
 }  // namespace
 
 DriveServer::DriveServer(SimulatedRobot& robot, std::span<can::CanBus* const> outside,
@@ -137,19 +102,6 @@ std::vector<std::string> DriveServer::summary() const {
                   static_cast<unsigned long long>(c.send_failures),
                   static_cast<unsigned long long>(c.outside_events));
     lines.emplace_back(line);
-  }
-  // Where each drive was left: the outside master's shutdown shows here.
-  for (const can::VirtualBus* bus : buses) {
-    std::string line = bus->name() + " drives:";
-    for (std::size_t j = 0; j < robot_.drive_count(); ++j) {
-      const SimDrive& d = robot_.drive(j);
-      if (d.bus() != bus) continue;
-      const ObjectDictionary& od = d.dictionary();
-      const bool watching = od.value(od.find(obj::kConsumerHeartbeat, 1)) != 0;
-      line += " node " + std::to_string(d.node_id()) + " " + name_of(d.nmt_state()) + ", " +
-              name_of(d.cia402_state()) + (watching ? ", watching the host" : "") + ";";
-    }
-    lines.push_back(line);
   }
   char line[200];
   std::snprintf(line, sizeof line,

@@ -45,6 +45,9 @@ class SimulatedRobot {
   // Host-side buses (in the order of the drive plan).
   [[nodiscard]] std::span<can::CanBus* const> host_buses() noexcept { return host_ptrs_; }
   [[nodiscard]] std::span<can::VirtualBus* const> virtual_buses() noexcept { return bus_ptrs_; }
+  [[nodiscard]] std::span<const can::VirtualBus* const> virtual_buses() const noexcept {
+    return {bus_ptrs_.data(), bus_ptrs_.size()};
+  }
   // Simulated time, for the host's CANopen layer.
   [[nodiscard]] canopen::Clock& clock() noexcept;
   [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return now_; }

@@ -10,6 +10,7 @@ add_executable(krhr
   workspace_command.cpp
   bus_plan_command.cpp
   sessions_command.cpp
+  bus_tool_options.cpp
   sim_drives_command.cpp
   drives_command.cpp
 )

@@ -7,14 +7,12 @@
 #include <thread>
 #include <vector>
 
-#include "control/can/can_endpoint.hpp"
 #include "control/canopen/clock.hpp"
 #include "control/canopen/drive_check.hpp"
 #include "control/canopen/drive_scan.hpp"
 #include "control/config/drives_config.hpp"
-#include "server/app/cli_args.hpp"
+#include "server/app/bus_tool_options.hpp"
 #include "server/app/commands.hpp"
-#include "server/app/config_location.hpp"
 
 namespace krhr::app {
 namespace {
@@ -41,24 +39,6 @@ constexpr const char* kUsage =
     "  --cycles N      check: periods of cyclic exchange (default: half a second's worth)\n"
     "  --help          this text\n";
 
-struct Buses {
-  std::vector<std::unique_ptr<can::CanBus>> owned;
-  std::vector<can::CanBus*> ptrs;
-};
-
-Buses open_buses(const std::vector<std::string>& entries, config::DrivesConfig& drives) {
-  Buses buses;
-  for (std::size_t b = 0; b < entries.size(); ++b) {
-    const can::CanEndpoint endpoint = can::parse_can_endpoint(entries[b]);
-    if (endpoint.kind == can::CanEndpoint::Kind::kSocketCan) {
-      drives.buses[b].name = endpoint.interface;
-    }
-    buses.owned.push_back(can::open_can_bus(endpoint, drives.buses[b].name));
-    buses.ptrs.push_back(buses.owned.back().get());
-  }
-  return buses;
-}
-
 }  // namespace
 
 int run_drives(std::span<const std::string_view> args) {
@@ -67,9 +47,9 @@ int run_drives(std::span<const std::string_view> args) {
     return 0;
   }
   const std::string_view what = args.empty() ? std::string_view{} : args[0];
-  std::vector<std::string> entries;
-  std::string config_path;
+  BusToolOptions options;
   std::uint64_t cycles = 0;
+  config::DrivesConfig drives;
   try {
     if (what != "scan" && what != "check") {
       throw UsageError(what.empty() ? "say scan or check"
@@ -82,33 +62,26 @@ int run_drives(std::span<const std::string_view> args) {
         std::cout << kUsage;
         return 0;
       }
-      if (a == "--can") {
-        entries = parse_can_list(reader.value());
-      } else if (a == "--config") {
-        config_path = std::string(reader.value());
-      } else if (a == "--cycles" && what == "check") {
+      if (options.take(a, reader)) continue;
+      if (a == "--cycles" && what == "check") {
         cycles = parse_count(a, reader.value(), 1, 10'000'000);
       } else {
         throw UsageError("unknown option '" + std::string(a) + "'");
       }
     }
-    if (entries.empty()) throw UsageError("--can is required (one entry per bus of the plan)");
+    options.finish();
+    drives = config::load_drives_config(options.config_path);
+    options.check_bus_count(drives);
   } catch (const UsageError& e) {
     std::cerr << "krhr drives: " << e.what() << "\n\n" << kUsage;
     return 2;
   }
-  if (config_path.empty()) config_path = locate_data_path("config/robot.json").string();
-  config::DrivesConfig drives = config::load_drives_config(config_path);
-  if (entries.size() != drives.buses.size()) {
-    std::cerr << "krhr drives: --can names " << entries.size() << " buses but the drive plan has "
-              << drives.buses.size() << " (one entry per bus, in plan order)\n";
-    return 2;
-  }
-  Buses buses = open_buses(entries, drives);
+  const std::size_t bus_count = options.can.size();
+  OpenBuses buses = open_plan_buses(options.can, drives);
   canopen::SteadyClock clock;
 
   if (what == "scan") {
-    std::cout << "krhr drives scan: NMT reset communication on " << entries.size()
+    std::cout << "krhr drives scan: NMT reset communication on " << bus_count
               << " buses, listening " << drives.boot_timeout_ms << " ms at most\n";
     const canopen::ScanReport report = canopen::scan_drives(buses.ptrs, drives, clock);
     for (const std::string& line : canopen::format_scan(report, drives))

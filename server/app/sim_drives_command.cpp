@@ -13,14 +13,15 @@
 #include "control/can/can_endpoint.hpp"
 #include "control/can/socketcan_bus.hpp"
 #include "control/can/udp_can_bus.hpp"
+#include "control/canopen/cia402_state.hpp"
+#include "control/canopen/nmt.hpp"
 #include "control/config/drives_config.hpp"
 #include "control/config/robot_config.hpp"
 #include "control/config/sim_config.hpp"
 #include "control/sim/drive_server.hpp"
 #include "control/sim/simulated_robot.hpp"
-#include "server/app/cli_args.hpp"
+#include "server/app/bus_tool_options.hpp"
 #include "server/app/commands.hpp"
-#include "server/app/config_location.hpp"
 
 namespace krhr::app {
 namespace {
@@ -42,6 +43,25 @@ constexpr const char* kUsage =
     "  --duration SECONDS  stop after this long\n"
     "  --help              this text\n";
 
+// Where each drive was left (the outside master's shutdown shows here), decoded as krhr's master
+// decodes a heartbeat and a statusword.
+void print_drive_states(const sim::SimulatedRobot& robot) {
+  for (const can::VirtualBus* bus : robot.virtual_buses()) {
+    std::string line = "  " + bus->name() + " drives:";
+    for (std::size_t j = 0; j < robot.drive_count(); ++j) {
+      const sim::SimDrive& d = robot.drive(j);
+      if (d.bus() != bus) continue;
+      const sim::ObjectDictionary& od = d.dictionary();
+      const bool watching = od.value(od.find(sim::obj::kConsumerHeartbeat, 1)) != 0;
+      const auto nmt = canopen::nmt_state_from_byte(static_cast<std::uint8_t>(d.nmt_state()));
+      line += " node " + std::to_string(d.node_id()) + " " + std::string(canopen::to_string(nmt)) +
+              ", " + std::string(canopen::to_string(canopen::decode_statusword(d.statusword()))) +
+              (watching ? ", watching the host" : "") + ";";
+    }
+    std::cout << line << "\n";
+  }
+}
+
 std::atomic<bool> g_stop{false};
 void on_signal(int) {
   g_stop.store(true);
@@ -50,8 +70,7 @@ void on_signal(int) {
 }  // namespace
 
 int run_sim_drives(std::span<const std::string_view> args) {
-  std::vector<std::string> entries;
-  std::string config_path;
+  BusToolOptions options;
   std::optional<double> duration_s;
   try {
     ArgReader reader(args);
@@ -61,39 +80,35 @@ int run_sim_drives(std::span<const std::string_view> args) {
         std::cout << kUsage;
         return 0;
       }
-      if (a == "--can") {
-        entries = parse_can_list(reader.value());
-      } else if (a == "--config") {
-        config_path = std::string(reader.value());
-      } else if (a == "--duration") {
+      if (options.take(a, reader)) continue;
+      if (a == "--duration") {
         duration_s = parse_seconds(a, reader.value());
       } else {
         throw UsageError("unknown option '" + std::string(a) + "'");
       }
     }
-    if (entries.empty()) throw UsageError("--can is required (one entry per bus of the plan)");
+    options.finish();
   } catch (const UsageError& e) {
     std::cerr << "krhr sim-drives: " << e.what() << "\n\n" << kUsage;
     return 2;
   }
-  if (config_path.empty()) config_path = locate_data_path("config/robot.json").string();
+  const std::string& config_path = options.config_path;
   const config::RobotConfig robot_config = config::load_robot_config(config_path);
   const config::DrivesConfig drives = config::parse_drives_config(robot_config.raw, config_path);
   const auto physics = config::sim_params_from_document(robot_config.raw, config_path);
-  if (entries.size() != drives.buses.size()) {
-    std::cerr << "krhr sim-drives: --can names " << entries.size()
-              << " buses but the drive plan has " << drives.buses.size()
-              << " (one entry per bus, in plan order)\n";
+  try {
+    options.check_bus_count(drives);
+  } catch (const UsageError& e) {
+    std::cerr << "krhr sim-drives: " << e.what() << "\n";
     return 2;
   }
 
+  // The simulated buses keep the plan's names; the outside ones are named as they are opened.
   sim::SimulatedRobot robot(robot_config.geometry, physics, drives);
-  std::vector<std::unique_ptr<can::CanBus>> outside;
-  std::vector<can::CanBus*> outside_ptrs;
-  for (std::size_t b = 0; b < entries.size(); ++b) {
-    outside.push_back(can::open_can_bus(can::parse_can_endpoint(entries[b]), drives.buses[b].name));
-    outside_ptrs.push_back(outside.back().get());
-  }
+  config::DrivesConfig outside_names = drives;
+  OpenBuses outside = open_plan_buses(options.can, outside_names);
+  const std::vector<can::CanBus*>& outside_ptrs = outside.ptrs;
+  const std::vector<std::string>& entries = options.can;
   sim::DriveServer::Options server_options;
   for (can::CanBus* bus : outside_ptrs) {
     if (const auto* udp = dynamic_cast<can::UdpCanBus*>(bus)) {
@@ -123,6 +138,7 @@ int run_sim_drives(std::span<const std::string_view> args) {
   server.run(g_stop, duration);
   for (const std::string& line : server.summary())
     std::cout << "  " << line << "\n";
+  print_drive_states(robot);
   std::cout << "krhr sim-drives: stopped\n";
   return 0;
 }
