@@ -62,12 +62,40 @@ TEST(StationCommand, AnUnknownOrMalformedOptionPrintsTheUsageAndExitsWithTwo) {
            Case{"--allow-origin ftp://robot.lab", "the scheme must be http or https"},
            Case{"--allow-origin http://robot.lab/app", "an origin has no path"},
            Case{"--allow-origin", "--allow-origin needs a value"},
+           Case{"--can 'can0,tcp://gw:1?local=2,can2'", "--can entry 'tcp://gw:1?local=2'"},
+           Case{"--can udp://gw:20000", "the local port is missing (?local=LPORT)"},
+           Case{"--can can0,,can2", "--can has an empty entry"},
        }) {
     const auto r = run_krhr(c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find("usage: krhr [serve] [options]"), std::string::npos) << c.args;
   }
+  // The refusal of a --can entry names the forms that are allowed.
+  const auto r = run_krhr("--can 'udp://gw:1?remote=3'");
+  EXPECT_NE(r.err.find("allowed: a SocketCAN interface name (can0) or udp://HOST:PORT?local=LPORT"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(DrivesCommands, RefuseBadOptionsWithTheirUsage) {
+  auto r = run_krhr("drives");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("say scan or check"), std::string::npos) << r.err;
+  r = run_krhr("drives scan");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--can is required"), std::string::npos) << r.err;
+  r = run_krhr("drives check --can can0,can1 --cycles 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--cycles needs a whole number 1..10000000"), std::string::npos) << r.err;
+  r = run_krhr("drives scan --can can0,can1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--can names 2 buses but the drive plan has 3"), std::string::npos) << r.err;
+  r = run_krhr("sim-drives --can vcan0 --duration -1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("usage: krhr sim-drives"), std::string::npos) << r.err;
+  EXPECT_EQ(run_krhr("sim-drives --help").exit_code, 0);
+  EXPECT_EQ(run_krhr("drives --help").exit_code, 0);
 }
 
 TEST(StationCommand, RefusesANonLoopbackBindWithoutAToken) {

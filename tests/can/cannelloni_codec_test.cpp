@@ -5,20 +5,12 @@
 #include <array>
 #include <vector>
 
+#include "tests/support/can_frames.hpp"
+
 namespace krhr::can::cannelloni {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
-
-CanFrame data_frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {
-  CanFrame f;
-  f.id = id;
-  f.dlc = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (const std::uint8_t b : bytes)
-    f.data[i++] = b;
-  return f;
-}
 
 DecodeResult decode(const Bytes& packet, std::vector<DecodedFrame>& out) {
   out.assign(16, DecodedFrame{});
@@ -29,8 +21,8 @@ DecodeResult decode(const Bytes& packet, std::vector<DecodedFrame>& out) {
 // cannelloni): version 2, op DATA, seq, count 2 (big-endian), then per frame the can_id
 // big-endian, len, data.
 TEST(CannelloniCodec, EncodesTheDocumentedLayout) {
-  const std::array<CanFrame, 2> frames{data_frame(0x181, {0x11, 0x22, 0x33}),
-                                       data_frame(0x080, {})};
+  const std::array<CanFrame, 2> frames{krhr::test::can_frame(0x181, {0x11, 0x22, 0x33}),
+                                       krhr::test::can_frame(0x080, {})};
   std::array<std::uint8_t, 64> out{};
   const std::size_t n = encode_packet(0x7E, frames, out);
   const Bytes expected{0x02, 0x00, 0x7E, 0x00, 0x02,                    // header
@@ -91,12 +83,12 @@ TEST(CannelloniCodec, RoundTripsEveryLengthAndIdentifier) {
 
 TEST(CannelloniCodec, RefusesFramesItCannotEncode) {
   std::array<std::uint8_t, 64> out{};
-  CanFrame f = data_frame(0x800, {1});
+  CanFrame f = krhr::test::can_frame(0x800, {1});
   EXPECT_EQ(encode_packet(0, std::span<const CanFrame>(&f, 1), out), 0u);
-  f = data_frame(0x100, {1});
+  f = krhr::test::can_frame(0x100, {1});
   f.dlc = 9;
   EXPECT_EQ(encode_packet(0, std::span<const CanFrame>(&f, 1), out), 0u);
-  f = data_frame(0x100, {1, 2, 3, 4, 5, 6, 7, 8});
+  f = krhr::test::can_frame(0x100, {1, 2, 3, 4, 5, 6, 7, 8});
   std::array<std::uint8_t, 17> small{};  // needs 18
   EXPECT_EQ(encode_packet(0, std::span<const CanFrame>(&f, 1), small), 0u);
 }
@@ -118,7 +110,7 @@ TEST(CannelloniCodec, ClassifiesExtendedErrorAndFdFrames) {
   EXPECT_EQ(frames[1].frame.id, 0x40u);
   EXPECT_EQ(frames[2].kind, FrameKind::kFd);
   EXPECT_EQ(frames[3].kind, FrameKind::kStandard);
-  EXPECT_EQ(frames[3].frame, data_frame(0x181, {0x5A}));
+  EXPECT_EQ(frames[3].frame, krhr::test::can_frame(0x181, {0x5A}));
 }
 
 TEST(CannelloniCodec, MarksClassicFramesWithImpossibleLengthOrId) {
@@ -161,8 +153,9 @@ TEST(CannelloniCodec, RefusesMalformedPacketsWholly) {
 }
 
 TEST(CannelloniCodec, EveryPrefixOfAValidPacketIsRefusedNotMisread) {
-  const std::array<CanFrame, 3> frames{data_frame(0x181, {1, 2, 3, 4, 5, 6, 7, 8}),
-                                       data_frame(0x281, {9, 10, 11, 12}), data_frame(0x701, {5})};
+  const std::array<CanFrame, 3> frames{krhr::test::can_frame(0x181, {1, 2, 3, 4, 5, 6, 7, 8}),
+                                       krhr::test::can_frame(0x281, {9, 10, 11, 12}),
+                                       krhr::test::can_frame(0x701, {5})};
   std::array<std::uint8_t, 64> out{};
   const std::size_t n = encode_packet(1, frames, out);
   std::vector<DecodedFrame> decoded;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/can_frames.hpp"
+
 #include "tests/can/udp_test_support.hpp"
 #include "tests/support/alloc_counter.hpp"
 
@@ -15,16 +17,6 @@ namespace {
 using namespace std::chrono_literals;
 using test::free_udp_port;
 using test::RawPeer;
-
-CanFrame frame_of(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {
-  CanFrame f;
-  f.id = id;
-  f.dlc = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (const std::uint8_t b : bytes)
-    f.data[i++] = b;
-  return f;
-}
 
 UdpEndpoint loopback(std::uint16_t remote, std::uint16_t local) {
   return UdpEndpoint{"127.0.0.1", remote, local};
@@ -93,19 +85,19 @@ TEST_F(UdpPair, FramesArriveUnchangedAndInOrder) {
 }
 
 TEST_F(UdpPair, BothDirectionsWork) {
-  ASSERT_EQ(a.send(frame_of(0x080, {})), SendResult::kOk);
+  ASSERT_EQ(a.send(krhr::test::can_frame(0x080, {})), SendResult::kOk);
   CanFrame got;
   ASSERT_TRUE(receive_within(b, got));
-  ASSERT_EQ(b.send(frame_of(0x181, {1, 2, 3, 4, 5, 6, 7, 8})), SendResult::kOk);
+  ASSERT_EQ(b.send(krhr::test::can_frame(0x181, {1, 2, 3, 4, 5, 6, 7, 8})), SendResult::kOk);
   ASSERT_TRUE(receive_within(a, got));
-  EXPECT_EQ(got, frame_of(0x181, {1, 2, 3, 4, 5, 6, 7, 8}));
+  EXPECT_EQ(got, krhr::test::can_frame(0x181, {1, 2, 3, 4, 5, 6, 7, 8}));
 }
 
 TEST_F(UdpPair, FiltersSelectFrames) {
   const CanFilter only_tpdo1{0x180, 0x780};
   b.set_filters(std::span<const CanFilter>(&only_tpdo1, 1));
-  ASSERT_EQ(a.send(frame_of(0x701, {0x05})), SendResult::kOk);
-  ASSERT_EQ(a.send(frame_of(0x183, {0x01})), SendResult::kOk);
+  ASSERT_EQ(a.send(krhr::test::can_frame(0x701, {0x05})), SendResult::kOk);
+  ASSERT_EQ(a.send(krhr::test::can_frame(0x183, {0x01})), SendResult::kOk);
   CanFrame got;
   ASSERT_TRUE(receive_within(b, got));
   EXPECT_EQ(got.id, 0x183u) << "the heartbeat was filtered out";
@@ -113,11 +105,11 @@ TEST_F(UdpPair, FiltersSelectFrames) {
 
 TEST_F(UdpPair, SendAndReceiveDoNotAllocate) {
   CanFrame got;
-  ASSERT_EQ(a.send(frame_of(0x080, {})), SendResult::kOk);  // warm-up
+  ASSERT_EQ(a.send(krhr::test::can_frame(0x080, {})), SendResult::kOk);  // warm-up
   ASSERT_TRUE(receive_within(b, got));
   krhr::test::AllocationCounter counter;
   for (int i = 0; i < 200; ++i) {
-    (void)a.send(frame_of(0x201, {0x0F, 0x00, 0x10, 0x00}));
+    (void)a.send(krhr::test::can_frame(0x201, {0x0F, 0x00, 0x10, 0x00}));
     BusEvent e;
     (void)b.poll_event(e);
     while (b.receive(got)) {
@@ -197,7 +189,7 @@ TEST(UdpCanBus, NobodyListeningIsNoAckNotAFailure) {
   UdpCanBus bus("can0", loopback(silent_port, bus_port));
   bool no_ack = false;
   for (int i = 0; i < 50 && !no_ack; ++i) {
-    EXPECT_EQ(bus.send(frame_of(0x080, {})), SendResult::kOk);
+    EXPECT_EQ(bus.send(krhr::test::can_frame(0x080, {})), SendResult::kOk);
     BusEvent e;
     while (bus.poll_event(e))
       no_ack = no_ack || e.kind == BusEventKind::kNoAck;

@@ -20,16 +20,6 @@ using test::ManualClock;
 
 class BringUpTest : public ::testing::Test {
  protected:
-  BringUpTest() {
-    for (int b = 0; b < 3; ++b) {
-      buses.push_back(std::make_unique<FakeCanBus>("can" + std::to_string(b), clock));
-      for (std::uint8_t n = 1; n <= 3; ++n) {
-        drives.push_back(std::make_unique<FakeDrive>(n));
-        buses.back()->nodes.push_back(drives.back().get());
-      }
-      bus_ptrs.push_back(buses.back().get());
-    }
-  }
   std::string error_of_bring_up() {
     try {
       (void)bring_up(bus_ptrs, config, clock);
@@ -41,9 +31,10 @@ class BringUpTest : public ::testing::Test {
 
   ManualClock clock;
   config::DrivesConfig config;
-  std::vector<std::unique_ptr<FakeCanBus>> buses;
-  std::vector<std::unique_ptr<FakeDrive>> drives;
-  std::vector<can::CanBus*> bus_ptrs;
+  test::FakeNetwork net{clock};
+  std::vector<std::unique_ptr<FakeCanBus>>& buses = net.buses;
+  std::vector<std::unique_ptr<FakeDrive>>& drives = net.drives;
+  std::vector<can::CanBus*>& bus_ptrs = net.bus_ptrs;
 };
 
 TEST_F(BringUpTest, ConfiguresEveryDriveAndStartsIt) {

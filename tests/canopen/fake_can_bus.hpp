@@ -8,6 +8,7 @@
 
 #include "control/can/can_bus.hpp"
 #include "control/canopen/clock.hpp"
+#include "tests/support/can_frames.hpp"
 
 namespace krhr::canopen::test {
 
@@ -100,13 +101,7 @@ class FakeCanBus final : public can::CanBus {
 
 // Builds a frame from an id and its data bytes.
 inline can::CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {
-  can::CanFrame f;
-  f.id = id;
-  f.dlc = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (const std::uint8_t b : bytes)
-    f.data[i++] = b;
-  return f;
+  return krhr::test::can_frame(id, bytes);
 }
 
 }  // namespace krhr::canopen::test

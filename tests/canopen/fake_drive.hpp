@@ -2,6 +2,8 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -242,6 +244,23 @@ class FakeDrive final : public FakeNode {
   std::uint8_t node_;
   std::uint32_t displayed_mode_ = 0;
   int displayed_reads_ = 0;
+};
+
+// The default drive plan made of FakeDrives: buses can0..can2, nodes 1..3 on each.
+struct FakeNetwork {
+  explicit FakeNetwork(ManualClock& clock) {
+    for (int b = 0; b < 3; ++b) {
+      buses.push_back(std::make_unique<FakeCanBus>("can" + std::to_string(b), clock));
+      for (std::uint8_t n = 1; n <= 3; ++n) {
+        drives.push_back(std::make_unique<FakeDrive>(n));
+        buses.back()->nodes.push_back(drives.back().get());
+      }
+      bus_ptrs.push_back(buses.back().get());
+    }
+  }
+  std::vector<std::unique_ptr<FakeCanBus>> buses;
+  std::vector<std::unique_ptr<FakeDrive>> drives;
+  std::vector<can::CanBus*> bus_ptrs;
 };
 
 }  // namespace krhr::canopen::test

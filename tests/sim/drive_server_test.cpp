@@ -96,11 +96,10 @@ TEST_F(DriveServerTest, AnOutsideHostBringsTheDrivesUpAndSyncMovesTheMechanics) 
   thread.join();
   EXPECT_EQ(server->stats().mechanics_steps, 50u) << "one control period per SYNC";
   EXPECT_EQ(server->bridge(1).counters().send_failures, 0u);
-  const auto lines = server->summary();
-  EXPECT_NE(lines[3].find("can0 drives: node 1 operational, switch on disabled, watching the "
-                          "host;"),
-            std::string::npos)
-      << lines[3];
+  for (std::size_t j = 0; j < 9; ++j) {
+    EXPECT_EQ(robot.drive(j).nmt_state(), NmtState::kOperational);
+    EXPECT_EQ(robot.drive(j).cia402_state(), Cia402State::kSwitchOnDisabled) << "never enabled";
+  }
 }
 
 }  // namespace

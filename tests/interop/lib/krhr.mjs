@@ -59,6 +59,21 @@ export class KrhrProcess {
     return res.json();
   }
 
+  // Waits (polling, up to `timeoutMs`) until the station is in fault and the session's events
+  // hold the fault; returns { status, events }.
+  async fault(timeoutMs = 20000) {
+    const end = Date.now() + timeoutMs;
+    for (;;) {
+      const status = await this.api('/api/status');
+      if (status.mode === 'fault') {
+        const { events } = await this.api(`/api/sessions/${this.session}/events`);
+        if (events.some((e) => e.kind === 'fault')) return { status, events };
+      }
+      if (Date.now() > end) throw new Error(`FAILED: no fault within ${timeoutMs} ms (mode ${status.mode})`);
+      await new Promise((r) => setTimeout(r, 100));
+    }
+  }
+
   async stop(signal = 'SIGTERM', timeoutMs = 30000) {
     if (this.exitCode === null) {
       this.child.kill(signal);

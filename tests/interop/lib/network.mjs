@@ -1,7 +1,8 @@
 // The test's side of the tunnels: one UdpBus per bus of the plan, with the devices on it.
 import { join } from 'node:path';
-import { CanSegment } from './epos4_device.mjs';
-import { stallTolerant, writeConfig } from './test_config.mjs';
+import { waitFor } from '../../browser/lib/check.mjs';
+import { CanSegment, STATES } from './epos4_device.mjs';
+import { NODE_CANOPEN_RATE_HZ, stallTolerant, writeConfig } from './test_config.mjs';
 import { canList, KrhrProcess, lostItsPort } from './krhr.mjs';
 import { freeUdpPorts, UdpBus } from './udp_bus.mjs';
 
@@ -78,4 +79,16 @@ export async function startHoldingStation(binary, net, { repoRoot, dir, name, ra
   const station = await startOnTunnels(binary, net, args, { label: `krhr ${name}`, ready: /krhr: operator station at/ });
   await station.station();
   return station;
+}
+
+// Nine EPOS4-like drives (uN m) with a station holding the robot on them, every drive enabled.
+export async function holdingEpos4(binary, { repoRoot, dir, defer }, name) {
+  const net = await epos4Network();
+  defer(() => net.close());
+  const station = await startHoldingStation(binary, net, {
+    repoRoot, dir, name, rateHz: NODE_CANOPEN_RATE_HZ, drives: { rated_torque_unit: 'uNm' },
+  });
+  defer(() => station.stop('SIGKILL'));
+  await waitFor(() => net.devices.every((d) => d.state === STATES.ENABLED), 'every drive enabled (hold)', { timeoutMs: 30000 });
+  return { net, station };
 }

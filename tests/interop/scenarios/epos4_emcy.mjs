@@ -1,33 +1,19 @@
 // Issue 12, 3a: a node-canopen drive that sends an EMCY (and goes to CiA 402 fault, as an EPOS4
 // does) makes krhr raise fault 30 naming the joint and the EMCY; SIGTERM still ends cleanly.
-import { check, note, sleep, waitFor } from '../../browser/lib/check.mjs';
+import { check, note, sleep } from '../../browser/lib/check.mjs';
 import { STATES } from '../lib/epos4_device.mjs';
-import { epos4Network, startHoldingStation } from '../lib/network.mjs';
-import { NODE_CANOPEN_RATE_HZ } from '../lib/test_config.mjs';
+import { holdingEpos4 } from '../lib/network.mjs';
 
 export async function run({ krhr, repoRoot, dir, defer }) {
-  const net = await epos4Network();
-  defer(() => net.close());
-  const station = await startHoldingStation(krhr, net, {
-    repoRoot, dir, name: 'emcy', rateHz: NODE_CANOPEN_RATE_HZ, drives: { rated_torque_unit: 'uNm' },
-  });
-  defer(() => station.stop('SIGKILL'));
-  await waitFor(() => net.devices.every((d) => d.state === STATES.ENABLED), 'every drive enabled (hold)', { timeoutMs: 30000 });
+  const { net, station } = await holdingEpos4(krhr, { repoRoot, dir, defer }, 'emcy');
   await sleep(1000);
 
   const culprit = net.devices[4]; // node 2 on can1: joint th_22
   const raisedAt = Date.now();
   culprit.raiseError(0x2310, { register: 0x03 }); // continuous overcurrent, device output side
-  const status = await waitFor(async () => {
-    const s = await station.api('/api/status');
-    return s.mode === 'fault' ? s : null;
-  }, 'krhr in fault', { timeoutMs: 20000 });
+  const { status, events } = await station.fault();
   note(`fault ${status.fault.code} ${((Date.now() - raisedAt) / 1000).toFixed(2)} s after the EMCY was sent`);
   check(status.fault.code === 30, 'fault 30: a drive reported a fault', JSON.stringify(status.fault));
-  const events = await waitFor(async () => {
-    const e = await station.api(`/api/sessions/${station.session}/events`);
-    return e.events.some((x) => x.kind === 'fault') ? e.events : null;
-  }, 'the fault event stored', { timeoutMs: 20000 });
   const fault = events.find((x) => x.kind === 'fault');
   check(fault.code === 30 && /joint th_22/.test(fault.text) && /EMCY 0x2310 continuous overcurrent/.test(fault.text),
     'the fault names the joint and the EMCY', fault.text);
