@@ -59,7 +59,10 @@ void DriveServer::turn(Clock::time_point& last) noexcept {
   last = now;
   ++stats_.turns;
   stats_.served += gap;
-  if (gap > stats_.longest_gap) stats_.longest_gap = gap;
+  if (gap > stats_.longest_gap) {
+    stats_.longest_gap = gap;
+    stats_.longest_gap_ended = stats_.served;
+  }
   if (gap > options_.max_catch_up) {
     ++stats_.stalls;
     stats_.paused += gap - options_.max_catch_up;
@@ -106,11 +109,11 @@ std::vector<std::string> DriveServer::summary() const {
   char line[200];
   std::snprintf(line, sizeof line,
                 "served %.3f s in %llu turns, %llu periods of mechanics; %llu stalls above "
-                "%.0f ms (longest %.1f ms, %.1f ms paused)",
+                "%.0f ms (longest %.1f ms, ending %.3f s in; %.1f ms paused)",
                 ms(stats_.served) * 1e-3, static_cast<unsigned long long>(stats_.turns),
                 static_cast<unsigned long long>(stats_.mechanics_steps),
                 static_cast<unsigned long long>(stats_.stalls), ms(options_.max_catch_up),
-                ms(stats_.longest_gap), ms(stats_.paused));
+                ms(stats_.longest_gap), ms(stats_.longest_gap_ended) * 1e-3, ms(stats_.paused));
   lines.emplace_back(line);
   return lines;
 }

@@ -47,6 +47,7 @@ class DriveServer {
     std::uint64_t turns = 0;
     std::uint64_t stalls = 0;  // turns whose wall-clock gap exceeded max_catch_up
     std::chrono::nanoseconds longest_gap{0};
+    std::chrono::nanoseconds longest_gap_ended{0};  // `served` when the longest gap ended
     std::chrono::nanoseconds paused{0};  // wall-clock time not simulated because of stalls
     std::chrono::nanoseconds served{0};  // wall-clock time served
     std::uint64_t mechanics_steps = 0;   // control periods of mechanics (one per SYNC)

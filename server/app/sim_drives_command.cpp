@@ -18,6 +18,7 @@
 #include "control/config/drives_config.hpp"
 #include "control/config/robot_config.hpp"
 #include "control/config/sim_config.hpp"
+#include "control/rt/realtime_setup.hpp"
 #include "control/sim/drive_server.hpp"
 #include "control/sim/simulated_robot.hpp"
 #include "server/app/bus_tool_options.hpp"
@@ -27,7 +28,7 @@ namespace krhr::app {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: krhr sim-drives --can LIST [--config FILE] [--duration SECONDS]\n"
+    "usage: krhr sim-drives --can LIST [--config FILE] [--duration SECONDS] [--rt-priority N]\n"
     "\n"
     "Serves the simulated robot's drives (CiA 402 drives with the robot's physics) on the given\n"
     "buses in wall-clock time, so that any CANopen master can bring them up and drive them\n"
@@ -41,6 +42,9 @@ constexpr const char* kUsage =
     "  --config FILE       robot configuration: geometry, drive plan, physics\n"
     "                      (default: config/robot.json)\n"
     "  --duration SECONDS  stop after this long\n"
+    "  --rt-priority N     SCHED_FIFO priority of the serving thread, 1..99 (default 70, below\n"
+    "                      the station's 80); 0: ordinary scheduling. Drives answer in real\n"
+    "                      time: starved of the CPU they fall silent. Refused: a warning\n"
     "  --help              this text\n";
 
 // Where each drive was left (the outside master's shutdown shows here), decoded as krhr's master
@@ -72,6 +76,7 @@ void on_signal(int) {
 int run_sim_drives(std::span<const std::string_view> args) {
   BusToolOptions options;
   std::optional<double> duration_s;
+  int rt_priority = 70;
   try {
     ArgReader reader(args);
     while (reader.more()) {
@@ -83,6 +88,8 @@ int run_sim_drives(std::span<const std::string_view> args) {
       if (options.take(a, reader)) continue;
       if (a == "--duration") {
         duration_s = parse_seconds(a, reader.value());
+      } else if (a == "--rt-priority") {
+        rt_priority = static_cast<int>(parse_count(a, reader.value(), 0, 99));
       } else {
         throw UsageError("unknown option '" + std::string(a) + "'");
       }
@@ -130,6 +137,14 @@ int run_sim_drives(std::span<const std::string_view> args) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  if (rt_priority > 0) {
+    rt::RealtimeRequest request;
+    request.priority = rt_priority;
+    const rt::RealtimeOutcome rt = rt::make_thread_realtime(request);
+    if (!rt.message.empty()) {
+      std::cerr << "krhr sim-drives: warning: real-time set-up incomplete: " << rt.message << "\n";
+    }
+  }
   std::cout << "krhr sim-drives: serving\n" << std::flush;
   std::optional<std::chrono::nanoseconds> duration;
   if (duration_s) {

@@ -91,6 +91,9 @@ TEST(DrivesCommands, RefuseBadOptionsWithTheirUsage) {
   r = run_krhr("drives scan --can can0,can1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--can names 2 buses but the drive plan has 3"), std::string::npos) << r.err;
+  r = run_krhr("sim-drives --can vcan0 --rt-priority 100");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--rt-priority needs a whole number 0..99"), std::string::npos) << r.err;
   r = run_krhr("sim-drives --can vcan0 --duration -1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("usage: krhr sim-drives"), std::string::npos) << r.err;

@@ -5,8 +5,11 @@
 // Robust to the machine's stalls (up to a few hundred ms) by design, not by luck: the
 // supervision windows are 1 s (test_config.mjs: heartbeats 50 ms x 20, 1000 missed cycles, a
 // missed-period budget of 1000 per second), the feedback wait is 0.8 of the period, UDP receive
-// queues are deep (4 MiB asked for), and sim-drives pauses its world during its own stalls
-// instead of replaying them. The test asserts behaviour (bring-up, holding without a fault,
+// queues are deep (4 MiB asked for), sim-drives pauses its world during its own stalls instead
+// of replaying them, and both processes serve from SCHED_FIFO threads where allowed (the
+// station's control thread at 80, sim-drives at 70): with ordinary scheduling, under a load of
+// 20 on this machine's 2 cores, sim-drives went unscheduled for up to 3.6 s and its heartbeats
+// stopped. The test asserts behaviour (bring-up, holding without a fault,
 // the drives handed back) and prints the timing figures.
 import { check, note, sleep, waitFor } from '../../browser/lib/check.mjs';
 import { canList, KrhrProcess, lostItsPort } from '../lib/krhr.mjs';
