@@ -93,9 +93,12 @@ export class Epos4Device {
     this.omega = 0;
     this.appliedPermille = 0;
     // Each drive turns its own joint, a rotor with a strongly damped load and no gravity: the
-    // torque krhr commands (gravity compensation included) moves it slowly, never away.
+    // torque krhr commands (gravity compensation included) moves it slowly, never away. The
+    // damping sets how slow: krhr's hold loop (60 N m/rad) closes at K/c = 1.5 rad/s on it, so
+    // it stays stable with the loop delayed by this process's stalls (up to ~1 s here), which a
+    // lightly damped load (c = 4: 15 rad/s, ~0.1 s of delay) is not.
     this.inertia = 0.01; // kg m^2
-    this.viscous = 4; // N m s/rad
+    this.viscous = 40; // N m s/rad
     this.counters = { syncs: 0, rpdos: 0, tpdos: 0, emcys: 0, heartbeatLosses: 0, bootUps: 0 };
     this.history = []; // states entered, for the tests
     this.hostWatched = 0; // node id in 0x1016:01 (0: none)
@@ -455,7 +458,8 @@ export class Epos4Device {
     this.appliedPermille = on ? Math.max(-limit, Math.min(limit, target)) : 0;
     const dt = this._periodSeconds();
     const torque = (this.appliedPermille * RATED_TORQUE_NM) / 1000;
-    this.omega += (dt * (torque - this.viscous * this.omega)) / this.inertia;
+    // Implicit in the damping (c dt / J is far above 1 at 250 Hz), explicit in the torque.
+    this.omega = (this.omega + (dt * torque) / this.inertia) / (1 + (dt * this.viscous) / this.inertia);
     this.theta += dt * this.omega;
     eds.getEntry(0x6064).value = Math.round((this.theta * COUNTS_PER_TURN) / (2 * Math.PI));
     const rpm = (this.omega * 60) / (2 * Math.PI);

@@ -1,6 +1,6 @@
 // Issue 12, 3a: a node-canopen drive that sends an EMCY (and goes to CiA 402 fault, as an EPOS4
 // does) makes krhr raise fault 30 naming the joint and the EMCY; SIGTERM still ends cleanly.
-import { check, note, sleep } from '../../browser/lib/check.mjs';
+import { check, note, sleep, waitFor } from '../../browser/lib/check.mjs';
 import { STATES } from '../lib/epos4_device.mjs';
 import { holdingEpos4 } from '../lib/network.mjs';
 
@@ -19,8 +19,11 @@ export async function run({ krhr, repoRoot, dir, defer }) {
     'the fault names the joint and the EMCY', fault.text);
   const emcy = events.find((x) => x.kind === 'emcy' && x.code === 0x2310);
   check(emcy && emcy.detail === 2, 'the EMCY itself is logged with the node id', emcy ? JSON.stringify(emcy) : 'none');
-  check(net.devices.filter((d) => d !== culprit).every((d) => d.state !== STATES.ENABLED),
-    'the other drives were disabled by the damped stop and fault', net.devices.map((d) => d.state).join(', '));
+  // The station disables the others with its next RPDOs; this process sees them when it runs.
+  const others = net.devices.filter((d) => d !== culprit);
+  await waitFor(() => others.every((d) => d.state !== STATES.ENABLED),
+    'the other drives disabled by the fault', { timeoutMs: 20000 });
+  note(`drive states after the fault: ${net.devices.map((d) => d.state).join(', ')}`);
 
   check(await station.stop('SIGTERM') === 0, 'SIGTERM ends krhr with exit code 0');
   check(net.devices.every((d) => d.value(0x1016, 1) === 0), 'every drive handed back (host watch cleared)');
