@@ -3,18 +3,23 @@
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 
-// Supervision windows of 1 s instead of the robot's 10-20 ms: this machine is shared and stalls
-// for up to a few hundred milliseconds (a process that does not run cannot answer). The real
-// robot keeps the short windows and real-time scheduling; here the tests assert behaviour
-// (bring-up, exchange, faults they cause on purpose), and print timing as figures.
+// Supervision windows of seconds instead of the robot's 10-20 ms: this machine is shared and,
+// under a load of 20 on its 2 cores, leaves a process unscheduled for up to a second or two (a
+// process that does not run cannot answer; node-canopen's nine drives share one JavaScript
+// thread). The real robot keeps the short windows and real-time scheduling; here the tests assert
+// behaviour (bring-up, exchange, faults they cause on purpose), and print timing as figures.
+export const SUPERVISION_S = 3; // heartbeats both ways; missed cycles as far as 1000 reach
 export function stallTolerant(rateHz) {
   return {
     drives: {
       rate_hz: rateHz,
       heartbeat_ms: 50,
-      heartbeat_loss_periods: 20, // 1 s
-      max_missed_cycles: Math.min(1000, rateHz), // 1 s
+      heartbeat_loss_periods: (SUPERVISION_S * 1000) / 50,
+      max_missed_cycles: Math.min(1000, SUPERVISION_S * rateHz), // 1000 at most: 1 s at 1 kHz
       feedback_wait_fraction: 0.8, // until the deadline of issue 12 part 2 derives it from the plan
+      sdo_timeout_ms: 5000,
+      mode_timeout_ms: 5000,
+      boot_timeout_ms: 10000,
     },
     controller: { overrun_budget_per_s: rateHz, enable_timeout_s: 10 },
   };

@@ -6,7 +6,7 @@
 import { check, note, sleep, waitFor } from '../../browser/lib/check.mjs';
 import { STATES } from '../lib/epos4_device.mjs';
 import { epos4Network, startHoldingStation } from '../lib/network.mjs';
-import { NODE_CANOPEN_RATE_HZ } from '../lib/test_config.mjs';
+import { NODE_CANOPEN_RATE_HZ, SUPERVISION_S } from '../lib/test_config.mjs';
 
 const EXCHANGE_S = 11;
 
@@ -65,7 +65,7 @@ export async function run({ krhr, repoRoot, dir, defer }) {
   check(net.devices.every(disabled), 'every drive is disabled after SIGTERM', net.devices.map((d) => d.state).join(', '));
   check(net.devices.every((d) => d.nmtState === 127), 'every drive is pre-operational');
   check(net.devices.every((d) => d.value(0x1016, 1) === 0), 'no drive watches the host heartbeat any more');
-  await sleep(2000); // past the 1 s consumer time: a drive still watching would react now
+  await sleep(SUPERVISION_S * 1000 + 1000); // past the consumer time: a drive still watching would react now
   check(net.devices.every((d) => disabled(d) && d.counters.heartbeatLosses === 0),
     'two seconds later: no drive in fault, no heartbeat loss');
 

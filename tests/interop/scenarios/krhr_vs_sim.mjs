@@ -2,9 +2,9 @@
 // simulated robot with physics) in two processes, 1 kHz, from bring-up through more than 10 s
 // of holding the robot to SIGTERM, on this shared 2-core machine.
 //
-// Robust to the machine's stalls (up to a few hundred ms) by design, not by luck: the
-// supervision windows are 1 s (test_config.mjs: heartbeats 50 ms x 20, 1000 missed cycles, a
-// missed-period budget of 1000 per second), the feedback wait is 0.8 of the period, UDP receive
+// Robust to the machine's stalls by design, not by luck: the supervision windows are seconds
+// (test_config.mjs: heartbeats 50 ms x 60, 1000 missed cycles, a missed-period budget of 1000
+// per second), the feedback wait is 0.8 of the period, UDP receive
 // queues are deep (4 MiB asked for), sim-drives pauses its world during its own stalls instead
 // of replaying them, and both processes serve from SCHED_FIFO threads where allowed (the
 // station's control thread at 80, sim-drives at 70): with ordinary scheduling, under a load of
@@ -13,7 +13,7 @@
 // the drives handed back) and prints the timing figures.
 import { check, note, sleep, waitFor } from '../../browser/lib/check.mjs';
 import { canList, KrhrProcess, lostItsPort } from '../lib/krhr.mjs';
-import { stallTolerant, writeConfig } from '../lib/test_config.mjs';
+import { stallTolerant, SUPERVISION_S, writeConfig } from '../lib/test_config.mjs';
 import { freeUdpPorts } from '../lib/udp_bus.mjs';
 
 const EXCHANGE_S = 11;
@@ -79,7 +79,7 @@ export async function run({ krhr, repoRoot, dir, defer }) {
   const feedback = /feedback PDOs of 9 drives: (\d+) in time, (\d+) missing at the deadline, (\d+) arrived late/.exec(out);
   check(stopped && Number(stopped[1]) > 5000, 'more than 5000 cycles at 1 kHz', stopped?.[0]);
   note(`station: ${stopped[0]}; ${feedback?.[0]}`);
-  await sleep(1500); // past the drives' 1 s watch: none may fault now
+  await sleep(SUPERVISION_S * 1000 + 500); // past the drives' watch of the host: none may fault now
   check(await sim.stop('SIGTERM') === 0, 'SIGTERM ends sim-drives with exit code 0');
   const states = sim.output().split('\n').filter((l) => / drives: /.test(l));
   note(states.join(' | ').replace(/\s+/g, ' '));
