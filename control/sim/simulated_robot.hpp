@@ -45,12 +45,21 @@ class SimulatedRobot {
   // Host-side buses (in the order of the drive plan).
   [[nodiscard]] std::span<can::CanBus* const> host_buses() noexcept { return host_ptrs_; }
   [[nodiscard]] std::span<can::VirtualBus* const> virtual_buses() noexcept { return bus_ptrs_; }
+  [[nodiscard]] std::span<const can::VirtualBus* const> virtual_buses() const noexcept {
+    return {bus_ptrs_.data(), bus_ptrs_.size()};
+  }
   // Simulated time, for the host's CANopen layer.
   [[nodiscard]] canopen::Clock& clock() noexcept;
   [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return now_; }
 
-  // Integrates up to `t` (no-op when t is not in the future). Allocation-free.
+  // Runs the drives' timers and the buses up to `t` and integrates the mechanics in whole
+  // steps of one control period up to it (no-op when t is not in the future). Allocation-free.
   void advance_to(std::chrono::nanoseconds t) noexcept;
+  // The two halves of advance_to(), for a server paced by an outside master (DriveServer):
+  // the drives' timers and the buses up to `t` without mechanics, and one control period of
+  // mechanics.
+  void advance_timers_to(std::chrono::nanoseconds t) noexcept;
+  void step_mechanics() noexcept;
 
   void set_hand(const HandInput& hand) noexcept { hand_ = hand; }
   [[nodiscard]] const HandInput& hand() const noexcept { return hand_; }
@@ -59,6 +68,7 @@ class SimulatedRobot {
 
   [[nodiscard]] const RobotDynamics& dynamics() const noexcept { return dynamics_; }
   [[nodiscard]] SimDrive& drive(std::size_t joint) noexcept { return *drives_[joint]; }
+  [[nodiscard]] const SimDrive& drive(std::size_t joint) const noexcept { return *drives_[joint]; }
   [[nodiscard]] std::size_t drive_count() const noexcept { return drives_.size(); }
   [[nodiscard]] bool physics_live() const noexcept { return live_; }
   [[nodiscard]] DynamicsStatus physics_status() const noexcept { return status_; }
@@ -77,6 +87,7 @@ class SimulatedRobot {
   std::vector<std::unique_ptr<SimDrive>> drives_;
   std::unique_ptr<SimClock> clock_;
   std::chrono::nanoseconds now_{0};
+  std::chrono::nanoseconds physics_time_{0};  // the mechanics are integrated up to here
   std::chrono::nanoseconds max_step_{std::chrono::milliseconds(1)};
   HandInput hand_;
   HandWrench last_hand_;
