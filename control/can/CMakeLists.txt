@@ -1,6 +1,7 @@
 # krhr_can: see README 'Code layout'.
 add_library(krhr_can STATIC
   can_trace.cpp
+  frame_timing.cpp
   socketcan_bus.cpp
   socketcan_codec.cpp
   trace_recorder.cpp
