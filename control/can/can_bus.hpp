@@ -56,6 +56,16 @@ class CanBus {
   // Returns true and fills `frame` when a frame that passes the filters is waiting.
   [[nodiscard]] virtual bool receive(CanFrame& frame) noexcept = 0;
 
+  // As receive(), and `arrival` is the instant the frame's last bit left the wire, on the clock
+  // of the bus (the simulated bus: its own time, which is the simulation's clock), or
+  // kUnknownArrival when the transport cannot tell (the caller then uses its own clock).
+  [[nodiscard]] virtual bool receive_timed(CanFrame& frame,
+                                           std::chrono::nanoseconds& arrival) noexcept {
+    arrival = kUnknownArrival;
+    return receive(frame);
+  }
+  static constexpr std::chrono::nanoseconds kUnknownArrival = std::chrono::nanoseconds::min();
+
   // Waits until a frame is readable or `timeout` has passed; true when readable.
   [[nodiscard]] virtual bool wait_readable(std::chrono::nanoseconds timeout) noexcept = 0;
 

@@ -1,15 +1,20 @@
 #include "control/can/virtual_bus.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
 #include "control/can/fixed_ring.hpp"
+#include "control/can/frame_timing.hpp"
 
 namespace krhr::can {
 namespace {
 
+using std::chrono::nanoseconds;
+
 constexpr std::size_t kEventCapacity = 64;
+constexpr nanoseconds kNever = nanoseconds::max();
 
 bool is_valid(const CanFrame& frame) noexcept {
   return frame.id <= kMaxStandardId && frame.dlc <= kMaxDlc;
@@ -21,43 +26,55 @@ bool passes(const std::vector<CanFilter>& filters, const CanFrame& frame) noexce
                      [&](const CanFilter& f) { return (frame.id & f.mask) == (f.id & f.mask); });
 }
 
+struct TimedFrame {
+  CanFrame frame;
+  nanoseconds arrival{0};
+};
+
 }  // namespace
 
 struct VirtualBus::Impl {
   class Port;
 
-  // A frame accepted onto the bus and waiting to be handed to the participants. Delivery is
-  // drained by the outermost call so that a node answering from inside on_frame() queues its
-  // answer behind the frame being delivered instead of recursing.
-  struct Pending {
+  // A frame in some participant's transmit queue.
+  struct Queued {
     CanFrame frame;
     const void* sender = nullptr;
-    bool corrupt = false;
+    nanoseconds ready{0};
+    std::uint64_t seq = 0;  // queueing order: FIFO among equal identifiers
+    HookAction action = HookAction::kDeliver;
   };
-  struct Delayed {
-    CanFrame frame;
-    const void* sender = nullptr;
-    std::chrono::nanoseconds due{0};
+  struct Participant {
+    const void* id = nullptr;
+    std::size_t queued = 0;
   };
 
   Impl(VirtualBus& owner, Options opts);
 
-  SendResult put(const void* sender, const CanFrame& frame) noexcept;
-  void enqueue(const void* sender, const CanFrame& frame, bool corrupt) noexcept;
-  void account(const CanFrame& frame) noexcept;
-  void drain() noexcept;
-  void deliver(const Pending& item) noexcept;
+  SendResult queue(const void* sender, const CanFrame& frame, nanoseconds ready) noexcept;
+  Participant* participant(const void* id) noexcept;
+  void discard_queued_of(const void* sender) noexcept;
+  [[nodiscard]] nanoseconds earliest_ready() const noexcept;
+  void start_transmission(nanoseconds at) noexcept;
+  void finish_transmission() noexcept;
+  void deliver(const Queued& item) noexcept;
+  void run_until(nanoseconds t) noexcept;
 
   VirtualBus& self;
   Options options;
   std::vector<std::unique_ptr<Port>> ports;
   std::vector<VirtualNode*> nodes;
+  std::vector<Participant> participants;  // ports and nodes, for the transmit-queue limits
   FrameHook hook;
-  detail::FixedRing<Pending> pending;
-  std::vector<Delayed> delayed;  // sorted by due time, FIFO among equal times; capacity fixed
-  std::chrono::nanoseconds now{0};
+  FrameMonitor monitor;
+  std::vector<Queued> queued;  // capacity fixed at set-up; unordered (arbitration scans it)
+  std::uint64_t next_seq = 0;
+  bool on_wire = false;
+  Queued wire;  // the frame being transmitted
+  int wire_bits = 0;
+  nanoseconds wire_end{0};
+  nanoseconds now{0};
   bool bus_off = false;
-  bool draining = false;
   std::uint64_t total_bits = 0;
   std::uint64_t total_frames = 0;
   std::uint64_t window_bits = 0;
@@ -70,11 +87,21 @@ class VirtualBus::Impl::Port final : public CanBus {
 
   [[nodiscard]] std::string_view name() const noexcept override { return bus_.options.name; }
   [[nodiscard]] SendResult send(const CanFrame& frame) noexcept override {
-    return bus_.put(this, frame);
+    return bus_.queue(this, frame, bus_.now);
   }
-  [[nodiscard]] bool receive(CanFrame& frame) noexcept override { return rx_.pop(frame); }
+  [[nodiscard]] bool receive(CanFrame& frame) noexcept override {
+    nanoseconds arrival{0};
+    return receive_timed(frame, arrival);
+  }
+  [[nodiscard]] bool receive_timed(CanFrame& frame, nanoseconds& arrival) noexcept override {
+    TimedFrame t;
+    if (!rx_.pop(t)) return false;
+    frame = t.frame;
+    arrival = t.arrival;
+    return true;
+  }
   // The simulation runs in one thread: waiting could never make a frame arrive.
-  [[nodiscard]] bool wait_readable(std::chrono::nanoseconds /*timeout*/) noexcept override {
+  [[nodiscard]] bool wait_readable(nanoseconds /*timeout*/) noexcept override {
     return !rx_.empty();
   }
   [[nodiscard]] bool poll_event(BusEvent& event) noexcept override { return events_.pop(event); }
@@ -82,9 +109,9 @@ class VirtualBus::Impl::Port final : public CanBus {
     filters_.assign(filters.begin(), filters.end());
   }
 
-  void offer(const CanFrame& frame) noexcept {
+  void offer(const CanFrame& frame, nanoseconds arrival) noexcept {
     if (!passes(filters_, frame)) return;
-    if (!rx_.push(frame)) report(BusEventKind::kRxOverflow);
+    if (!rx_.push(TimedFrame{frame, arrival})) report(BusEventKind::kRxOverflow);
   }
 
   // Consecutive events of one kind are merged; `detail` counts them.
@@ -98,100 +125,149 @@ class VirtualBus::Impl::Port final : public CanBus {
 
  private:
   Impl& bus_;
-  detail::FixedRing<CanFrame> rx_;
+  detail::FixedRing<TimedFrame> rx_;
   detail::FixedRing<BusEvent> events_;
   std::vector<CanFilter> filters_;
   std::uint64_t events_lost_ = 0;
 };
 
-VirtualBus::Impl::Impl(VirtualBus& owner, Options opts)
-    : self(owner),
-      options(std::move(opts)),
-      pending(options.port_queue_capacity == 0 ? 1 : options.port_queue_capacity) {
+VirtualBus::Impl::Impl(VirtualBus& owner, Options opts) : self(owner), options(std::move(opts)) {
   if (options.port_queue_capacity == 0) {
     throw std::invalid_argument("VirtualBus '" + options.name +
                                 "': port_queue_capacity must be at least 1, got 0");
+  }
+  if (options.tx_queue_capacity == 0) {
+    throw std::invalid_argument("VirtualBus '" + options.name +
+                                "': tx_queue_capacity must be at least 1, got 0");
   }
   if (options.bitrate_bit_s == 0) {
     throw std::invalid_argument("VirtualBus '" + options.name +
                                 "': bitrate_bit_s must be positive, got 0");
   }
-  delayed.reserve(options.port_queue_capacity);
 }
 
-SendResult VirtualBus::Impl::put(const void* sender, const CanFrame& frame) noexcept {
+VirtualBus::Impl::Participant* VirtualBus::Impl::participant(const void* id) noexcept {
+  for (Participant& p : participants) {
+    if (p.id == id) return &p;
+  }
+  return nullptr;
+}
+
+SendResult VirtualBus::Impl::queue(const void* sender, const CanFrame& frame,
+                                   nanoseconds ready) noexcept {
   if (!is_valid(frame)) return SendResult::kError;
   if (bus_off) return SendResult::kBusOff;
+  Participant* p = participant(sender);
+  if (p == nullptr) return SendResult::kError;  // a detached node
+  if (p->queued >= options.tx_queue_capacity) return SendResult::kTxQueueFull;
   const HookDecision decision = hook ? hook(frame) : HookDecision{};
-  switch (decision.action) {
-    case HookAction::kDrop:
-      account(frame);  // the frame was on the wire; nobody received it
-      return SendResult::kOk;
-    case HookAction::kDelay:
-      if (decision.delay.count() > 0) {
-        if (delayed.size() == delayed.capacity()) {
-          ++lost_frames;
-          return SendResult::kTxQueueFull;
-        }
-        const auto due = now + decision.delay;
-        const auto at = std::upper_bound(delayed.begin(), delayed.end(), due,
-                                         [](auto t, const Delayed& d) { return t < d.due; });
-        delayed.insert(at, Delayed{frame, sender, due});
-        return SendResult::kOk;
-      }
-      break;
-    case HookAction::kCorrupt:
-    case HookAction::kDeliver:
-      break;
+  Queued item;
+  item.frame = frame;
+  item.sender = sender;
+  item.ready = std::max(ready, now);
+  item.seq = next_seq++;
+  item.action = decision.action;
+  if (decision.action == HookAction::kDelay) {
+    item.ready += std::max(decision.delay, nanoseconds{0});
+    item.action = HookAction::kDeliver;
   }
-  if (pending.size() == pending.capacity()) {
-    ++lost_frames;
-    return SendResult::kTxQueueFull;
-  }
-  enqueue(sender, frame, decision.action == HookAction::kCorrupt);
-  drain();
+  queued.push_back(item);  // within the reserved capacity: counted per participant above
+  ++p->queued;
   return SendResult::kOk;
 }
 
-void VirtualBus::Impl::enqueue(const void* sender, const CanFrame& frame, bool corrupt) noexcept {
-  if (!pending.push(Pending{frame, sender, corrupt})) {
-    ++lost_frames;
-    return;
+void VirtualBus::Impl::discard_queued_of(const void* sender) noexcept {
+  for (std::size_t i = 0; i < queued.size();) {
+    if (queued[i].sender == sender) {
+      queued[i] = queued.back();
+      queued.pop_back();
+    } else {
+      ++i;
+    }
   }
-  account(frame);
+  if (on_wire && wire.sender == sender) on_wire = false;
 }
 
-void VirtualBus::Impl::account(const CanFrame& frame) noexcept {
-  const auto bits = static_cast<std::uint64_t>(worst_case_frame_bits(frame.dlc));
+nanoseconds VirtualBus::Impl::earliest_ready() const noexcept {
+  nanoseconds t = kNever;
+  for (const Queued& q : queued)
+    t = std::min(t, q.ready);
+  return t;
+}
+
+// Arbitration at `at`: the lowest identifier among the frames ready by then (ties: the one
+// queued first). Called only when some frame is ready at `at`.
+void VirtualBus::Impl::start_transmission(nanoseconds at) noexcept {
+  std::size_t best = queued.size();
+  for (std::size_t i = 0; i < queued.size(); ++i) {
+    const Queued& q = queued[i];
+    if (q.ready > at) continue;
+    if (best == queued.size() || q.frame.id < queued[best].frame.id ||
+        (q.frame.id == queued[best].frame.id && q.seq < queued[best].seq)) {
+      best = i;
+    }
+  }
+  if (best == queued.size()) return;
+  wire = queued[best];
+  queued[best] = queued.back();
+  queued.pop_back();
+  if (Participant* p = participant(wire.sender)) --p->queued;
+  on_wire = true;
+  now = at;
+  wire_bits = exact_frame_bits(wire.frame);
+  wire_end = at + bits_duration(wire_bits, options.bitrate_bit_s);
+}
+
+void VirtualBus::Impl::finish_transmission() noexcept {
+  on_wire = false;
+  now = wire_end;
+  const auto bits = static_cast<std::uint64_t>(wire_bits);
   total_bits += bits;
   window_bits += bits;
   ++total_frames;
+  const Queued item = wire;  // on_frame() may queue frames meanwhile
+  deliver(item);
 }
 
-void VirtualBus::Impl::drain() noexcept {
-  if (draining) return;
-  draining = true;
-  Pending item;
-  while (pending.pop(item))
-    deliver(item);
-  draining = false;
-}
-
-void VirtualBus::Impl::deliver(const Pending& item) noexcept {
+void VirtualBus::Impl::deliver(const Queued& item) noexcept {
+  if (item.action == HookAction::kDrop) return;
+  const bool corrupt = item.action == HookAction::kCorrupt;
   for (const auto& port : ports) {
     if (port.get() == item.sender) continue;
-    if (item.corrupt) {
+    if (corrupt) {
       port->report(BusEventKind::kProtocolError);
     } else {
-      port->offer(item.frame);
+      port->offer(item.frame, now);
     }
   }
-  if (item.corrupt) return;
+  if (corrupt) return;
+  if (monitor) {
+    const bool from_port = std::any_of(ports.begin(), ports.end(),
+                                       [&](const auto& p) { return p.get() == item.sender; });
+    monitor(item.frame, now, from_port);
+  }
   // Indexed: a node may detach itself from inside on_frame().
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
+  for (std::size_t i = 0; i < nodes.size();) {
     VirtualNode* node = nodes[i];
     if (node != item.sender) node->on_frame(self, item.frame);
+    if (i < nodes.size() && nodes[i] == node) ++i;
   }
+}
+
+void VirtualBus::Impl::run_until(nanoseconds t) noexcept {
+  for (;;) {
+    if (on_wire) {
+      if (wire_end > t) break;
+      finish_transmission();
+      continue;
+    }
+    const nanoseconds ready = earliest_ready();
+    if (ready == kNever) break;
+    const nanoseconds start = std::max(now, ready);
+    if (start > t) break;
+    start_transmission(start);
+  }
+  if (t > now) now = t;
 }
 
 VirtualBus::VirtualBus(Options options)
@@ -202,56 +278,87 @@ const std::string& VirtualBus::name() const noexcept {
   return impl_->options.name;
 }
 
+std::uint32_t VirtualBus::bitrate_bit_s() const noexcept {
+  return impl_->options.bitrate_bit_s;
+}
+
 CanBus& VirtualBus::open_port() {
-  impl_->ports.push_back(std::make_unique<Impl::Port>(*impl_, impl_->options.port_queue_capacity));
-  return *impl_->ports.back();
+  Impl& d = *impl_;
+  d.ports.push_back(std::make_unique<Impl::Port>(d, d.options.port_queue_capacity));
+  d.participants.push_back({d.ports.back().get(), 0});
+  d.queued.reserve(d.participants.size() * d.options.tx_queue_capacity);
+  return *d.ports.back();
 }
 
 void VirtualBus::attach(VirtualNode& node) {
-  auto& nodes = impl_->nodes;
-  if (std::find(nodes.begin(), nodes.end(), &node) == nodes.end()) nodes.push_back(&node);
+  Impl& d = *impl_;
+  if (std::find(d.nodes.begin(), d.nodes.end(), &node) != d.nodes.end()) return;
+  d.nodes.push_back(&node);
+  d.participants.push_back({&node, 0});
+  d.queued.reserve(d.participants.size() * d.options.tx_queue_capacity);
 }
 
 void VirtualBus::detach(VirtualNode& node) {
-  auto& nodes = impl_->nodes;
-  nodes.erase(std::remove(nodes.begin(), nodes.end(), &node), nodes.end());
+  Impl& d = *impl_;
+  d.nodes.erase(std::remove(d.nodes.begin(), d.nodes.end(), &node), d.nodes.end());
+  d.discard_queued_of(&node);
+  d.participants.erase(std::remove_if(d.participants.begin(), d.participants.end(),
+                                      [&](const Impl::Participant& p) { return p.id == &node; }),
+                       d.participants.end());
 }
 
 void VirtualBus::transmit_from_node(const VirtualNode& sender, const CanFrame& frame) noexcept {
-  const SendResult result = impl_->put(&sender, frame);
-  // A full internal queue is already counted by put().
-  if (result == SendResult::kBusOff || result == SendResult::kError) ++impl_->lost_frames;
+  transmit_from_node_at(sender, frame, impl_->now);
+}
+
+void VirtualBus::transmit_from_node_at(const VirtualNode& sender, const CanFrame& frame,
+                                       std::chrono::nanoseconds ready_at) noexcept {
+  if (impl_->queue(&sender, frame, ready_at) != SendResult::kOk) ++impl_->lost_frames;
 }
 
 void VirtualBus::set_hook(FrameHook hook) {
   impl_->hook = std::move(hook);
 }
 
+void VirtualBus::set_monitor(FrameMonitor monitor) {
+  impl_->monitor = std::move(monitor);
+}
+
+void VirtualBus::advance_to(std::chrono::nanoseconds t) noexcept {
+  impl_->run_until(t);
+}
+
 void VirtualBus::advance_time(std::chrono::nanoseconds dt) noexcept {
-  Impl& d = *impl_;
-  d.now += dt;
-  std::size_t due = 0;
-  while (due < d.delayed.size() && d.delayed[due].due <= d.now)
-    ++due;
-  for (std::size_t i = 0; i < due; ++i) {
-    if (d.bus_off) {
-      ++d.lost_frames;
-    } else {
-      d.enqueue(d.delayed[i].sender, d.delayed[i].frame, false);
-    }
-  }
-  d.delayed.erase(d.delayed.begin(), d.delayed.begin() + static_cast<std::ptrdiff_t>(due));
-  d.drain();
+  if (dt.count() > 0) impl_->run_until(impl_->now + dt);
 }
 
 std::chrono::nanoseconds VirtualBus::now() const noexcept {
   return impl_->now;
 }
 
+std::chrono::nanoseconds VirtualBus::next_event_time() const noexcept {
+  const Impl& d = *impl_;
+  if (d.on_wire) return d.wire_end;
+  const nanoseconds ready = d.earliest_ready();
+  return ready == kNever ? kNever : std::max(ready, d.now);
+}
+
+bool VirtualBus::idle() const noexcept {
+  return !impl_->on_wire && impl_->queued.empty();
+}
+
 void VirtualBus::set_bus_off(bool off) noexcept {
-  if (impl_->bus_off == off) return;
-  impl_->bus_off = off;
-  for (const auto& port : impl_->ports) {
+  Impl& d = *impl_;
+  if (d.bus_off == off) return;
+  d.bus_off = off;
+  if (off) {
+    d.lost_frames += d.queued.size() + (d.on_wire ? 1u : 0u);
+    d.queued.clear();
+    d.on_wire = false;
+    for (Impl::Participant& p : d.participants)
+      p.queued = 0;
+  }
+  for (const auto& port : d.ports) {
     port->report(off ? BusEventKind::kBusOff : BusEventKind::kBusRestarted);
   }
 }

@@ -64,10 +64,16 @@ struct TwoBusRig {
     bus0.attach(d2);
     bus1.attach(d3);
   }
+  // The buses have timing: the drives' answers come once the SYNC and they were on the wire.
+  static void settle(VirtualBus& bus) {
+    while (!bus.idle())
+      bus.advance_to(bus.next_event_time());
+  }
   bool cycle(TracingBus& a, TracingBus& b) {
     bool ok = true;
     for (TracingBus* host : {&a, &b}) {
       ok = host->send(frame_of(0x080, 0)) == SendResult::kOk && ok;
+      settle(host == &a ? bus0 : bus1);
       CanFrame f;
       while (host->receive(f))
         ok = host->send(frame_of(0x200 + (f.id & 0x7F), 4)) == SendResult::kOk && ok;
