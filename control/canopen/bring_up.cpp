@@ -7,6 +7,7 @@
 #include <set>
 #include <utility>
 
+#include "control/canopen/bus_plan.hpp"
 #include "control/canopen/cob_id.hpp"
 #include "control/canopen/emcy.hpp"
 #include "control/canopen/nmt.hpp"
@@ -94,6 +95,17 @@ void wait_for_nodes(std::span<can::CanBus* const> buses, const config::DrivesCon
   }
 }
 
+// Position of the SDO's node in its bus's list (the TPDO2 stagger follows it).
+std::size_t index_on_bus(const SdoClient& sdo, const config::DrivesConfig& c) {
+  for (const auto& bus : c.buses) {
+    if (bus.name != sdo.bus().name()) continue;
+    for (std::size_t i = 0; i < bus.nodes.size(); ++i) {
+      if (bus.nodes[i] == sdo.node_id()) return i;
+    }
+  }
+  return 0;
+}
+
 void check_buses(std::span<can::CanBus* const> buses, const config::DrivesConfig& config) {
   if (buses.size() != config.buses.size() || buses.empty()) {
     throw std::invalid_argument("bring-up: " + std::to_string(buses.size()) +
@@ -152,7 +164,8 @@ std::string configure_drive(SdoClient& sdo, const config::DrivesConfig& c) {
   const std::uint8_t node = sdo.node_id();
   configure_pdo(sdo, rpdo1_config(node));
   configure_pdo(sdo, tpdo1_config(node));
-  configure_pdo(sdo, tpdo2_config(node, static_cast<std::uint8_t>(c.tpdo2_every)));
+  const std::uint8_t sync_start = tpdo2_sync_start(c, index_on_bus(sdo, c));
+  configure_pdo(sdo, tpdo2_config(node, static_cast<std::uint8_t>(c.tpdo2_every), sync_start));
 
   write_verified<std::int8_t>(sdo, od::kModesOfOperation, 0, od::kModeCyclicSynchronousTorque,
                               "mode of operation: cyclic synchronous torque");
@@ -174,11 +187,11 @@ std::string configure_drive(SdoClient& sdo, const config::DrivesConfig& c) {
   char line[256];
   std::snprintf(line, sizeof line,
                 "%s: configured: RPDO1 cw+torque, TPDO1 pos+vel every SYNC, TPDO2 sw+torque every "
-                "%d SYNC, 0x60C2 = %u x 10^%d s, mode 10 confirmed, heartbeat %d ms, host %u "
-                "watched at %u ms, 0x6007 = %d, 0x605A = %d",
-                node_name(sdo.bus(), node).c_str(), c.tpdo2_every, unsigned{ip.value},
-                int{ip.exponent}, c.heartbeat_ms, unsigned{c.host_node_id}, consumer_ms,
-                int{c.abort_connection_option}, int{c.quick_stop_option});
+                "%d SYNC from SYNC counter %u, 0x60C2 = %u x 10^%d s, mode 10 confirmed, heartbeat "
+                "%d ms, host %u watched at %u ms, 0x6007 = %d, 0x605A = %d",
+                node_name(sdo.bus(), node).c_str(), c.tpdo2_every, unsigned{sync_start},
+                unsigned{ip.value}, int{ip.exponent}, c.heartbeat_ms, unsigned{c.host_node_id},
+                consumer_ms, int{c.abort_connection_option}, int{c.quick_stop_option});
   return line;
 }
 
@@ -222,6 +235,18 @@ BringUpReport bring_up(std::span<can::CanBus* const> buses, const config::Drives
       buses, config, clock, [](NmtState s) { return s == NmtState::kOperational; },
       "operational heartbeat", report);
   report.lines.push_back("every node operational");
+  if (!config.drive_heartbeats_in_operation) {
+    // Their timers cannot be phased against SYNC (bus_plan.hpp); the cycle's feedback PDO
+    // supervises the drives from now on, and they keep watching the host's heartbeat.
+    for (std::size_t b = 0; b < buses.size(); ++b) {
+      for (const std::uint8_t n : config.buses[b].nodes) {
+        SdoClient sdo(*buses[b], n, clock, timeout);
+        write_verified<std::uint16_t>(sdo, od::kProducerHeartbeatTime, 0, 0,
+                                      "producer heartbeat off for cyclic operation");
+      }
+    }
+    report.lines.push_back("drive heartbeats off for cyclic operation (feedback PDOs supervise)");
+  }
   return report;
 }
 

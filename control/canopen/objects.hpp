@@ -18,6 +18,7 @@ inline constexpr std::uint16_t kTpdoMapping = 0x1A00;
 inline constexpr std::uint8_t kPdoCobId = 1;
 inline constexpr std::uint8_t kPdoTransmissionType = 2;
 inline constexpr std::uint8_t kPdoInhibitTime = 3;               // TPDO only, in 100 us
+inline constexpr std::uint8_t kPdoSyncStart = 6;                 // TPDO only: first SYNC counter
 inline constexpr std::uint32_t kPdoCobIdInvalid = 0x8000'0000u;  // bit 31: PDO disabled
 inline constexpr std::uint32_t kPdoCobIdNoRtr = 0x4000'0000u;    // bit 30: no RTR allowed
 

@@ -51,12 +51,13 @@ PdoConfig tpdo1_config(std::uint8_t node_id) {
           {{od::kPositionActual, 0, 32}, {od::kVelocityActual, 0, 32}}};
 }
 
-PdoConfig tpdo2_config(std::uint8_t node_id, std::uint8_t every_n_sync) {
+PdoConfig tpdo2_config(std::uint8_t node_id, std::uint8_t every_n_sync, std::uint8_t sync_start) {
   return {PdoDirection::kTransmit,
           2,
           (kTpdo2Base + node_id) | od::kPdoCobIdNoRtr,
           every_n_sync,
-          {{od::kStatusword, 0, 16}, {od::kTorqueActual, 0, 16}}};
+          {{od::kStatusword, 0, 16}, {od::kTorqueActual, 0, 16}},
+          sync_start};
 }
 
 void configure_pdo(SdoClient& sdo, const PdoConfig& pdo) {
@@ -73,6 +74,10 @@ void configure_pdo(SdoClient& sdo, const PdoConfig& pdo) {
                                name + " transmission type");
   if (pdo.direction == PdoDirection::kTransmit) {
     write_verified<std::uint16_t>(sdo, comm, od::kPdoInhibitTime, 0, name + " inhibit time");
+    if (pdo.sync_start != 0) {
+      write_verified<std::uint8_t>(sdo, comm, od::kPdoSyncStart, pdo.sync_start,
+                                   name + " SYNC start value (staggers it across cycles)");
+    }
   }
   write_verified<std::uint8_t>(sdo, map, 0, 0, name + " mapping count, cleared");
   for (std::size_t i = 0; i < pdo.entries.size(); ++i) {

@@ -27,6 +27,7 @@ struct PdoConfig {
   std::uint32_t cob_id = 0;
   std::uint8_t transmission_type = 1;  // 1..240: every Nth SYNC
   std::vector<PdoMapEntry> entries;
+  std::uint8_t sync_start = 0;  // TPDO: SYNC start value (sub 6, CiA 301); 0: left alone
 
   [[nodiscard]] std::uint16_t communication_index() const noexcept;
   [[nodiscard]] std::uint16_t mapping_index() const noexcept;
@@ -39,12 +40,15 @@ struct PdoConfig {
 [[nodiscard]] PdoConfig rpdo1_config(std::uint8_t node_id);
 // TPDO1: position actual 0x6064 i32 + velocity actual 0x606C i32, every SYNC.
 [[nodiscard]] PdoConfig tpdo1_config(std::uint8_t node_id);
-// TPDO2: statusword 0x6041 u16 + torque actual 0x6077 i16, every `every_n_sync` SYNC.
-[[nodiscard]] PdoConfig tpdo2_config(std::uint8_t node_id, std::uint8_t every_n_sync);
+// TPDO2: statusword 0x6041 u16 + torque actual 0x6077 i16, every `every_n_sync` SYNC, first at
+// the SYNC whose counter is `sync_start` (0: counting from entering operational).
+[[nodiscard]] PdoConfig tpdo2_config(std::uint8_t node_id, std::uint8_t every_n_sync,
+                                     std::uint8_t sync_start = 0);
 
 // The CiA 301 re-mapping procedure, every write read back: COB-ID with bit 31 (disabled),
-// transmission type, inhibit time 0 (TPDO), mapping count 0, the entries, the count, COB-ID
-// enabled. Throws ConfigMismatchError (read-back differs) or SdoError.
+// transmission type, inhibit time 0 and the SYNC start value when set (TPDO), mapping count 0,
+// the entries, the count, COB-ID enabled. Throws ConfigMismatchError (read-back differs) or
+// SdoError.
 void configure_pdo(SdoClient& sdo, const PdoConfig& pdo);
 
 // Sets bit 31 of the PDO's COB-ID (read back) so it never loads the bus. A node without that

@@ -15,11 +15,22 @@ namespace krhr::canopen {
   return f;
 }
 
+// SYNC with the counter (CiA 301: when the synchronous counter overflow value 0x1019 is 2..240
+// the SYNC carries one byte, counting 1, 2, ..., overflow, 1, ...). `counter` 0: no counter.
+[[nodiscard]] constexpr can::CanFrame make_sync_frame(std::uint8_t counter) noexcept {
+  can::CanFrame f = make_sync_frame();
+  if (counter != 0) {
+    f.dlc = 1;
+    f.data[0] = counter;
+  }
+  return f;
+}
+
 // Sends SYNC on one bus and counts what happened (real-time safe).
 class SyncProducer {
  public:
-  [[nodiscard]] can::SendResult produce(can::CanBus& bus) noexcept {
-    const can::SendResult r = bus.send(make_sync_frame());
+  [[nodiscard]] can::SendResult produce(can::CanBus& bus, std::uint8_t counter = 0) noexcept {
+    const can::SendResult r = bus.send(make_sync_frame(counter));
     if (r == can::SendResult::kOk) {
       ++sent_;
     } else {

@@ -57,6 +57,13 @@ class ObjectReader {
     }
   }
 
+  void boolean(const char* key, bool& out) {
+    if (const json* v = find(key)) {
+      if (!v->is_boolean()) fail(source_, prefix_ + key, shown(*v), "true or false");
+      out = v->get<bool>();
+    }
+  }
+
   long long integer_value(const json& v, const std::string& key, long long lo, long long hi) {
     std::ostringstream allowed;
     allowed << "an integer in [" << lo << ", " << hi << "]";
@@ -212,7 +219,16 @@ DrivesConfig parse_drives_config(const json& document, std::string_view source) 
   r.integer("host_node_id", c.host_node_id, 1, 127);
   r.integer("rated_torque_mNm", c.rated_torque_mNm, 1, 1'000'000);
   r.integer("counts_per_turn", c.counts_per_turn, 4, 1 << 30);
-  r.number("feedback_wait_fraction", c.feedback_wait_fraction, 0.05, 0.9, "of the period");
+  if (const json* old = r.find("feedback_wait_fraction")) {
+    fail(source, "feedback_wait_fraction", shown(*old),
+         "no longer used: the feedback deadline follows from the bus plan (sync_response_us, "
+         "feedback_margin_us; see `krhr bus-plan`)");
+  }
+  r.integer("sync_response_us", c.sync_response_us, 0, 100'000);
+  r.integer("compute_window_us", c.compute_window_us, 0, 100'000);
+  r.integer("feedback_margin_us", c.feedback_margin_us, 0, 100'000);
+  r.integer("plan_emcy_per_cycle", c.plan_emcy_per_cycle, 0, 32);
+  r.boolean("drive_heartbeats_in_operation", c.drive_heartbeats_in_operation);
   r.integer("sdo_timeout_ms", c.sdo_timeout_ms, 1, 10'000);
   r.integer("boot_timeout_ms", c.boot_timeout_ms, 1, 60'000);
   r.integer("abort_connection_option", c.abort_connection_option, 0, 3);

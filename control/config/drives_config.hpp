@@ -35,7 +35,16 @@ struct DrivesConfig {
   std::uint8_t host_node_id = 127;  // the host's heartbeat COB-ID 0x700 + id (drives consume it)
   std::uint32_t rated_torque_mNm = 513;  // 0x6076, the per-mille base (EC 90 flat)
   std::int32_t counts_per_turn = 16384;  // quadrature included
-  double feedback_wait_fraction = 0.4;   // wait for TPDOs at most this part of the period
+  // The bus plan (bus_plan.hpp) and the feedback deadline it derives:
+  int sync_response_us = 40;    // worst time from a SYNC's end to the drives' TPDOs being queued
+  int compute_window_us = 100;  // host: feedback complete -> command PDOs queued
+  int feedback_margin_us = 20;  // deadline = worst-case arrival of the last feedback PDO + this
+  int plan_emcy_per_cycle = 0;  // EMCY frames per bus the plan fits into every cycle
+  // Drives produce heartbeats during cyclic operation. Off by default: the drives' heartbeat
+  // timers cannot be phased against SYNC, and one heartbeat can block each of the cycle's
+  // releases; the feedback PDO of every cycle supervises the drives instead (bring-up still
+  // uses heartbeats, and the drives keep watching the host's).
+  bool drive_heartbeats_in_operation = false;
   int sdo_timeout_ms = 200;
   int boot_timeout_ms = 2000;                // NMT reset -> boot-up of every node
   std::int16_t abort_connection_option = 3;  // 0x6007: host heartbeat lost -> quick stop

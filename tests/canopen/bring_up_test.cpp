@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -59,7 +60,11 @@ TEST_F(BringUpTest, ConfiguresEveryDriveAndStartsIt) {
     EXPECT_EQ(d.get(0x6060, 0), 10u);
     EXPECT_EQ(d.get(0x6007, 0), 3u);
     EXPECT_EQ(d.get(0x605A, 0), 2u);
-    EXPECT_EQ(d.get(0x1017, 0), 10u);
+    // Producer heartbeat 10 ms for bring-up, then off for the cyclic exchange (bus_plan.hpp).
+    EXPECT_EQ(d.get(0x1017, 0), 0u);
+    EXPECT_NE(std::find(d.writes.begin(), d.writes.end(),
+                        std::make_pair<std::uint16_t, std::uint8_t>(0x1017, 0)),
+              d.writes.end());
     EXPECT_EQ(d.get(0x1016, 1), 0x007F0014u);  // host 127, 20 ms
     EXPECT_EQ(d.get(0x1400, 1), 0x200u + node);
     EXPECT_EQ(d.get(0x1600, 0), 2u);
@@ -68,6 +73,7 @@ TEST_F(BringUpTest, ConfiguresEveryDriveAndStartsIt) {
     EXPECT_EQ(d.get(0x1A00, 1), 0x60640020u);
     EXPECT_EQ(d.get(0x1801, 1), 0x40000280u + node);
     EXPECT_EQ(d.get(0x1801, 2), 5u);
+    EXPECT_EQ(d.get(0x1801, 6), node) << "SYNC start value: one TPDO2 per cycle on each bus";
     EXPECT_EQ(d.get(0x1A01, 2), 0x60770010u);
     EXPECT_NE(d.get(0x1401, 1) & 0x80000000u, 0u) << "unused RPDO2 disabled";
     EXPECT_NE(d.get(0x1802, 1) & 0x80000000u, 0u) << "unused TPDO3 disabled";
@@ -106,6 +112,13 @@ TEST_F(BringUpTest, ThenTheDriveSetEnablesAllNineDrives) {
   torque.fill(0.1);
   (void)cycle();
   EXPECT_EQ(drives[8]->last_torque, 195);  // 0.1 N m / 0.513 mN m
+}
+
+TEST_F(BringUpTest, DriveHeartbeatsStayOnWhenConfiguredForOperation) {
+  config.drive_heartbeats_in_operation = true;
+  (void)bring_up(bus_ptrs, config, clock);
+  for (const auto& d : drives)
+    EXPECT_EQ(d->get(0x1017, 0), 10u);
 }
 
 TEST_F(BringUpTest, ASilentNodeIsNamedAfterTheBootTimeout) {

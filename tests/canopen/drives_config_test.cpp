@@ -38,7 +38,11 @@ TEST(DrivesConfig, AFileWithoutDrivesGivesTheHardwarePlan) {
   EXPECT_EQ(c.host_node_id, 127);
   EXPECT_EQ(c.abort_connection_option, 3);
   EXPECT_EQ(c.quick_stop_option, 2);
-  EXPECT_DOUBLE_EQ(c.feedback_wait_fraction, 0.4);
+  EXPECT_EQ(c.sync_response_us, 40);
+  EXPECT_EQ(c.compute_window_us, 100);
+  EXPECT_EQ(c.feedback_margin_us, 20);
+  EXPECT_EQ(c.plan_emcy_per_cycle, 0);
+  EXPECT_FALSE(c.drive_heartbeats_in_operation);
   ASSERT_EQ(c.parking_pose_rad.size(), 9u);
   EXPECT_DOUBLE_EQ(c.parking_pose_rad[0], -0.13909594);  // GEOMETRY.md section 7
   EXPECT_DOUBLE_EQ(c.parking_pose_rad[4], 1.22193054);
@@ -50,7 +54,9 @@ TEST(DrivesConfig, ReadsEveryKey) {
       "rate_hz": 250, "buses": [{"name": "vcan0", "bitrate": 500000, "nodes": [4, 5]}],
       "tpdo2_every": 10, "max_missed_cycles": 3, "heartbeat_ms": 20, "heartbeat_loss_periods": 3,
       "host_node_id": 100, "rated_torque_mNm": 600, "counts_per_turn": 4096,
-      "feedback_wait_fraction": 0.5, "sdo_timeout_ms": 50, "boot_timeout_ms": 500,
+      "sync_response_us": 150, "compute_window_us": 60, "feedback_margin_us": 5,
+      "plan_emcy_per_cycle": 1, "drive_heartbeats_in_operation": true,
+      "sdo_timeout_ms": 50, "boot_timeout_ms": 500,
       "abort_connection_option": 1, "quick_stop_option": 6,
       "position_reference": "parking_pose", "parking_pose_rad": [0.1, -0.2]}})");
   const DrivesConfig c = parse_drives_config(doc, "robot.json");
@@ -66,12 +72,25 @@ TEST(DrivesConfig, ReadsEveryKey) {
   EXPECT_EQ(c.host_node_id, 100);
   EXPECT_EQ(c.rated_torque_mNm, 600u);
   EXPECT_EQ(c.counts_per_turn, 4096);
-  EXPECT_EQ(c.feedback_wait_fraction, 0.5);
+  EXPECT_EQ(c.sync_response_us, 150);
+  EXPECT_EQ(c.compute_window_us, 60);
+  EXPECT_EQ(c.feedback_margin_us, 5);
+  EXPECT_EQ(c.plan_emcy_per_cycle, 1);
+  EXPECT_TRUE(c.drive_heartbeats_in_operation);
   EXPECT_EQ(c.sdo_timeout_ms, 50);
   EXPECT_EQ(c.boot_timeout_ms, 500);
   EXPECT_EQ(c.abort_connection_option, 1);
   EXPECT_EQ(c.quick_stop_option, 6);
   EXPECT_EQ(c.parking_pose_rad, (std::vector<double>{0.1, -0.2}));
+}
+
+TEST(DrivesConfig, TheOldFixedFeedbackFractionIsRefusedWithWhatReplacedIt) {
+  const std::string e = error_of(json::parse(R"({"drives": {"feedback_wait_fraction": 0.4}})"));
+  EXPECT_NE(e.find("drives.feedback_wait_fraction = 0.4"), std::string::npos) << e;
+  EXPECT_NE(e.find("bus plan"), std::string::npos) << e;
+  const std::string b =
+      error_of(json::parse(R"({"drives": {"drive_heartbeats_in_operation": 1}})"));
+  EXPECT_NE(b.find("true or false"), std::string::npos) << b;
 }
 
 TEST(DrivesConfig, ErrorsNameTheKeyTheValueAndWhatIsAllowed) {

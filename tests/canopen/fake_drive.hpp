@@ -14,7 +14,8 @@ namespace krhr::canopen::test {
 
 // A small CANopen node standing in for a CiA 402 drive in tests: expedited SDO server over a
 // map object dictionary, NMT, boot-up and heartbeat on demand, TPDO1 on every SYNC and TPDO2
-// every Nth SYNC while operational, and a minimal CiA 402 state machine driven by RPDO1
+// every Nth SYNC while operational (from the SYNC whose counter is the SYNC start value 0x18xx:06
+// when the SYNC carries a counter, CiA 301), and a minimal CiA 402 state machine driven by RPDO1
 // (applied on the next SYNC, like a synchronous RPDO). Independent of the code under test:
 // it implements the standard from its tables, not from krhr's helpers.
 class FakeDrive final : public FakeNode {
@@ -41,6 +42,7 @@ class FakeDrive final : public FakeNode {
       set(0x1800 + n, 1, 4, 0x4000'0000u | ((0x180u + 0x100u * n) + node_id));
       set(0x1800 + n, 2, 1, 255);
       set(0x1800 + n, 3, 2, 0);
+      set(0x1800 + n, 6, 1, 0);
       set(0x1A00 + n, 0, 1, 0);
       for (std::uint8_t s = 1; s <= 8; ++s)
         set(0x1A00 + n, s, 4, 0);
@@ -69,8 +71,8 @@ class FakeDrive final : public FakeNode {
   void on_frame(FakeCanBus& bus, const can::CanFrame& f) override {
     if (f.id == 0x000 && f.dlc == 2 && (f.data[1] == 0 || f.data[1] == node_)) {
       on_nmt(bus, f.data[0]);
-    } else if (f.id == 0x080 && f.dlc == 0) {
-      on_sync(bus);
+    } else if (f.id == 0x080 && f.dlc <= 1) {
+      on_sync(bus, f.dlc == 1 ? f.data[0] : 0);
     } else if (f.id == 0x600u + node_) {
       on_sdo(bus, f);
     } else if (f.id == 0x200u + node_ && f.dlc == 4) {
@@ -101,6 +103,7 @@ class FakeDrive final : public FakeNode {
   std::int32_t velocity = 0;
   std::int16_t torque_actual = 0;
   std::uint64_t syncs = 0;  // SYNCs seen while operational
+  std::uint8_t last_sync_counter = 0;
   std::uint64_t all_syncs = 0;
   std::uint64_t rpdos = 0;
   std::uint32_t heartbeat_every_syncs = 0;  // 0: heartbeats only on NMT changes
@@ -110,6 +113,7 @@ class FakeDrive final : public FakeNode {
     switch (cs) {
       case 0x01:
         nmt = NmtState::kOperational;
+        tpdo2_phase_ = -1;
         break;
       case 0x02:
         nmt = NmtState::kStopped;
@@ -123,6 +127,7 @@ class FakeDrive final : public FakeNode {
         bus.push_rx(frame(0x700u + node_, {0x00}));
         nmt = NmtState::kPreOperational;
         syncs = 0;
+        tpdo2_phase_ = -1;
         return;
       default:
         return;
@@ -130,8 +135,9 @@ class FakeDrive final : public FakeNode {
     if (heartbeat_on_nmt) emit_heartbeat(bus);
   }
 
-  void on_sync(FakeCanBus& bus) {
+  void on_sync(FakeCanBus& bus, std::uint8_t counter) {
     ++all_syncs;
+    last_sync_counter = counter;
     if (heartbeat_every_syncs != 0 && all_syncs % heartbeat_every_syncs == 0) emit_heartbeat(bus);
     if (nmt != NmtState::kOperational) return;
     apply_controlword(pending_cw);
@@ -145,7 +151,17 @@ class FakeDrive final : public FakeNode {
       bus.push_rx(t);
     }
     const std::uint32_t every = od.at(key(0x1801, 2)).value;
-    if (send_tpdo2 && every >= 1 && every <= 240 && syncs % every == 0) {
+    const std::uint32_t start = od.at(key(0x1801, 6)).value;
+    bool due = false;
+    if (every >= 1 && every <= 240) {
+      if (start != 0 && counter != 0) {
+        if (tpdo2_phase_ < 0 && counter == start) tpdo2_phase_ = 0;
+        due = tpdo2_phase_ >= 0 && tpdo2_phase_++ % static_cast<int>(every) == 0;
+      } else {
+        due = syncs % every == 0;
+      }
+    }
+    if (send_tpdo2 && due) {
       can::CanFrame t;
       t.id = 0x280u + node_;
       t.dlc = 4;
@@ -218,6 +234,7 @@ class FakeDrive final : public FakeNode {
   }
 
   std::uint8_t node_;
+  int tpdo2_phase_ = -1;  // SYNCs since the start value matched; -1: waiting for it
 };
 
 }  // namespace krhr::canopen::test
