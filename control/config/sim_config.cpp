@@ -15,7 +15,7 @@ using nlohmann::json;
 constexpr const char* kAllowedKeys =
     "platform_mass_kg, platform_com_m, platform_inertia_kgm2, jaw_mass_kg, rotor_inertia_kgm2, "
     "link_inertia_kgm2, viscous_Nms, coulomb_Nm, coulomb_smoothing_rad_s, gravity_m_s2, "
-    "substeps";
+    "substeps, drive_sync_latency_us";
 
 std::string shown(const json& v) {
   std::string s = v.dump();
@@ -126,6 +126,8 @@ sim::RobotDynamicsParams parse_sim_section(const json& obj, std::string_view sou
            p.coulomb_smoothing_rad_s);
   r.number("gravity_m_s2", Bound::kNonNegative, "an acceleration >= 0 in m/s^2", p.gravity_m_s2);
   r.integer("substeps", 1, 64, p.substeps);
+  int latency_us = 0;
+  r.integer("drive_sync_latency_us", 0, 10'000, latency_us);  // parse_sim_timing keeps it
   r.reject_unknown();
 
   // Principal moments of a rigid body satisfy the triangle inequality.
@@ -143,6 +145,22 @@ sim::RobotDynamicsParams sim_params_from_document(const json& doc, std::string_v
   }
   const auto it = doc.find("sim");
   return it == doc.end() ? sim::RobotDynamicsParams{} : parse_sim_section(*it, source);
+}
+
+sim::SimBusTiming parse_sim_timing(const json& obj, std::string_view source) {
+  (void)parse_sim_section(obj, source);  // the whole object is checked, unknown keys refused
+  sim::SimBusTiming t;
+  if (const auto it = obj.find("drive_sync_latency_us"); it != obj.end())
+    t.drive_sync_latency = std::chrono::microseconds(it->get<int>());
+  return t;
+}
+
+sim::SimBusTiming sim_timing_from_document(const json& doc, std::string_view source) {
+  if (!doc.is_object()) {
+    throw std::runtime_error(std::string(source) + ": the document is not a JSON object");
+  }
+  const auto it = doc.find("sim");
+  return it == doc.end() ? sim::SimBusTiming{} : parse_sim_timing(*it, source);
 }
 
 json sim_params_to_json(const sim::RobotDynamicsParams& p) {

@@ -88,6 +88,11 @@ void SimDrive::emit(const can::CanFrame& frame) noexcept {
   bus_->transmit_from_node(*this, frame);
 }
 
+void SimDrive::emit_after_sync(const can::CanFrame& frame) noexcept {
+  if (bus_ == nullptr || injected_[static_cast<std::size_t>(InjectedFault::kSilence)]) return;
+  bus_->transmit_from_node_at(*this, frame, bus_->now() + config_.sync_response_latency);
+}
+
 void SimDrive::send_emcy(std::uint16_t code,
                          const std::array<std::uint8_t, 5>& manufacturer) noexcept {
   // CiA 301: no EMCY while stopped (or initialising).
@@ -110,7 +115,8 @@ void SimDrive::on_frame(can::VirtualBus& bus, const can::CanFrame& frame) noexce
     return;
   }
   if (frame.id == kSyncCobId) {
-    if (nmt_ == NmtState::kOperational && frame.dlc <= 1) handle_sync();
+    if (nmt_ == NmtState::kOperational && frame.dlc <= 1)
+      handle_sync(frame.dlc == 1 ? frame.data[0] : std::uint8_t{0});
     return;
   }
   if (frame.id == kSdoRxBase + config_.node_id) {
@@ -179,6 +185,7 @@ void SimDrive::enter_nmt(NmtState state) noexcept {
   if (state == NmtState::kOperational && nmt_ != NmtState::kOperational) {
     for (Tpdo& t : tpdos_) {
       t.sync_count = 0;
+      t.counting = false;
       t.sent_once = false;
       t.since_sent = std::chrono::nanoseconds{0};
     }
@@ -214,18 +221,22 @@ void SimDrive::handle_nmt(NmtCommand command) noexcept {
 // --- PDOs ---------------------------------------------------------------------------------
 
 void SimDrive::send_tpdo(Tpdo& tpdo, const std::array<std::uint8_t, kMaxPdoBytes>& payload,
-                         std::uint8_t length) noexcept {
+                         std::uint8_t length, bool synchronous) noexcept {
   can::CanFrame frame;
   frame.id = tpdo.channel.cob_id;
   frame.dlc = length;
   frame.data = payload;
-  emit(frame);
+  if (synchronous) {
+    emit_after_sync(frame);
+  } else {
+    emit(frame);
+  }
   tpdo.last = payload;
   tpdo.sent_once = true;
   tpdo.since_sent = std::chrono::nanoseconds{0};
 }
 
-void SimDrive::handle_sync() noexcept {
+void SimDrive::handle_sync(std::uint8_t counter) noexcept {
   sample_feedback();
   std::array<std::uint8_t, kMaxPdoBytes> payload{};
   for (Tpdo& t : tpdos_) {
@@ -233,10 +244,23 @@ void SimDrive::handle_sync() noexcept {
     if (!t.channel.enabled || !is_synchronous(type)) continue;
     const std::uint8_t length = pack_pdo(od_, t.channel, payload);
     if (type == 0) {
-      if (!t.sent_once || payload != t.last) send_tpdo(t, payload, length);
-    } else if (++t.sync_count >= type) {
+      if (!t.sent_once || payload != t.last) send_tpdo(t, payload, length, true);
+      continue;
+    }
+    if (!t.counting) {
+      if (t.channel.sync_start != 0 && counter != 0) {
+        if (counter != t.channel.sync_start) continue;
+        t.counting = true;
+        t.sync_count = 0;
+        send_tpdo(t, payload, length, true);
+        continue;
+      }
+      t.counting = true;
       t.sync_count = 0;
-      send_tpdo(t, payload, length);
+    }
+    if (++t.sync_count >= type) {
+      t.sync_count = 0;
+      send_tpdo(t, payload, length, true);
     }
   }
   for (Rpdo& r : rpdos_) {

@@ -24,9 +24,14 @@ namespace krhr::sim {
 // boot-up, SDO server, heartbeat producer and consumer, EMCY, two RPDOs and two TPDOs with
 // remappable contents, and the CiA 402 state machine.
 //
-// Timing: on SYNC (operational only) the drive first samples encoder and velocity and sends
-// its synchronous TPDOs, then applies the synchronous RPDOs received since the previous SYNC.
+// Timing: when a SYNC arrives (operational only) the drive samples encoder and velocity,
+// applies the synchronous RPDOs received since the previous SYNC, and queues its synchronous
+// TPDOs config.sync_response_latency later (they then arbitrate for the bus like any frame).
 // A command sent after SYNC k therefore acts from SYNC k+1 until the next command is applied.
+// A cyclic TPDO (type N) with a SYNC start value S (sub 6) and a SYNC that carries a counter
+// is sent first at the SYNC whose counter is S, then every Nth SYNC (CiA 301); without either,
+// at the Nth SYNC after entering operational. SDO answers, EMCY and boot-up are queued at once;
+// heartbeats when their timer expires in advance_time().
 // SDO writes and event-driven RPDOs (type 254/255) act at once. Heartbeats, SDO timeouts,
 // fault reaction and quick stop run on the simulated time given to advance_time().
 //
@@ -82,6 +87,7 @@ class SimDrive final : public can::VirtualNode, private ObjectDictionaryHooks {
   struct Tpdo {
     PdoChannel channel;
     std::uint8_t sync_count = 0;
+    bool counting = false;  // cyclic: the every-Nth-SYNC count has begun
     bool sent_once = false;
     std::array<std::uint8_t, kMaxPdoBytes> last{};
     std::chrono::nanoseconds since_sent{0};
@@ -105,15 +111,18 @@ class SimDrive final : public can::VirtualNode, private ObjectDictionaryHooks {
   void reload_pdos() noexcept;
 
   void emit(const can::CanFrame& frame) noexcept;
+  // Queued for transmission once the drive has processed the SYNC that triggered it.
+  void emit_after_sync(const can::CanFrame& frame) noexcept;
   void send_emcy(std::uint16_t code, const std::array<std::uint8_t, 5>& manufacturer) noexcept;
   void send_tpdo(Tpdo& tpdo, const std::array<std::uint8_t, kMaxPdoBytes>& payload,
-                 std::uint8_t length) noexcept;
+                 std::uint8_t length, bool synchronous = false) noexcept;
 
   void reset(bool whole_node) noexcept;
   void finish_boot() noexcept;
   void handle_nmt(NmtCommand command) noexcept;
   void enter_nmt(NmtState state) noexcept;
-  void handle_sync() noexcept;
+  // `counter`: the SYNC counter (1..overflow), 0 for a SYNC without one.
+  void handle_sync(std::uint8_t counter) noexcept;
   void handle_rpdo(Rpdo& rpdo, const can::CanFrame& frame) noexcept;
   void handle_sdo(const can::CanFrame& frame) noexcept;
   void advance_event_tpdos(std::chrono::nanoseconds dt) noexcept;

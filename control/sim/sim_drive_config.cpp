@@ -26,6 +26,10 @@ void validate(const SimDriveConfig& c) {
   if (c.counts_per_turn <= 0) reject("counts_per_turn", std::to_string(c.counts_per_turn), "> 0");
   if (!(c.velocity_noise_rad_s >= 0.0))
     reject("velocity_noise_rad_s", std::to_string(c.velocity_noise_rad_s), ">= 0");
+  if (c.sync_response_latency.count() < 0 ||
+      c.sync_response_latency > std::chrono::milliseconds(100))
+    reject("sync_response_latency", std::to_string(c.sync_response_latency.count()),
+           "0 .. 100 ms in ns");
   if (c.boot_time.count() < 0) reject("boot_time", std::to_string(c.boot_time.count()), ">= 0 ns");
   if (c.fault_reaction_time.count() < 0)
     reject("fault_reaction_time", std::to_string(c.fault_reaction_time.count()), ">= 0 ns");

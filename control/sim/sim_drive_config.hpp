@@ -30,6 +30,15 @@ struct SimDriveConfig {
   double velocity_noise_rad_s = 0.005;  // standard deviation of velocity actual; 0: none
   std::uint64_t noise_seed = 1;
 
+  // From the end of a SYNC on the wire to the drive's synchronous TPDOs being queued for
+  // transmission (it samples its inputs when the SYNC arrives). The default is one period of
+  // the EPOS4's fastest control loop: the EPOS4 hardware references give a 25 kHz (40 us)
+  // current-controller sampling rate and 2.5 kHz for the speed and position loops; maxon's
+  // public documentation found states no SYNC-to-TPDO time, CiA 301 leaves it to the device
+  // (bounded only by the optional synchronous window 0x1007), and other drives document more
+  // (the Lenze 9400 CANopen manual gives 150 us of internal processing). Measure it on your
+  // drives (candump -ta: the first TPDO after a SYNC) and configure sim and plan accordingly.
+  std::chrono::nanoseconds sync_response_latency = std::chrono::microseconds(40);
   std::chrono::nanoseconds boot_time{0};  // power-up / NMT reset to boot-up message
   std::chrono::nanoseconds fault_reaction_time = std::chrono::milliseconds(1);
   std::chrono::nanoseconds quick_stop_time = std::chrono::milliseconds(10);  // options 1..4

@@ -65,6 +65,7 @@ void SimDrive::reload_pdos() noexcept {
     load_pdo(od_, t.channel);
     if (t.channel.transmission_type != type || !t.channel.enabled) {
       t.sync_count = 0;
+      t.counting = false;
       t.sent_once = false;
     }
   }

@@ -41,12 +41,13 @@ constexpr std::uint32_t map_entry(std::uint16_t index, std::uint8_t sub, std::ui
 
 void add_pdo(std::vector<ObjectEntry>& out, std::uint16_t comm, std::uint16_t map, bool transmit,
              std::uint32_t cob_id, std::initializer_list<std::uint32_t> mapping) {
-  out.push_back(constant(comm, 0, DataType::kU8, transmit ? 5 : 2));
+  out.push_back(constant(comm, 0, DataType::kU8, transmit ? 6 : 2));
   out.push_back(writable(comm, 1, DataType::kU32, cob_id, 0, highest<std::uint32_t>()));
   out.push_back(writable(comm, 2, DataType::kU8, 1, 0, 255));
   if (transmit) {
     out.push_back(writable(comm, 3, DataType::kU16, 0, 0, highest<std::uint16_t>()));
     out.push_back(writable(comm, 5, DataType::kU16, 0, 0, highest<std::uint16_t>()));
+    out.push_back(writable(comm, 6, DataType::kU8, 0, 0, 240));  // SYNC start value (CiA 301)
   }
   out.push_back(writable(map, 0, DataType::kU8, static_cast<std::uint32_t>(mapping.size()), 0, 8));
   std::uint8_t sub = 1;

@@ -30,6 +30,7 @@ void load_pdo(const ObjectDictionary& od, PdoChannel& ch) noexcept {
   ch.transmission_type = static_cast<std::uint8_t>(value_at(od, ch.comm_index, 2));
   ch.inhibit_100us = static_cast<std::uint16_t>(value_at(od, ch.comm_index, 3));
   ch.event_timer_ms = static_cast<std::uint16_t>(value_at(od, ch.comm_index, 5));
+  ch.sync_start = static_cast<std::uint8_t>(value_at(od, ch.comm_index, 6));
 
   const auto count = static_cast<std::uint8_t>(value_at(od, ch.map_index, 0));
   ch.count = 0;

@@ -30,6 +30,7 @@ struct PdoChannel {
   std::uint8_t transmission_type = 0;
   std::uint16_t inhibit_100us = 0;   // TPDO only
   std::uint16_t event_timer_ms = 0;  // TPDO only
+  std::uint8_t sync_start = 0;       // TPDO only (sub 6): first SYNC counter value; 0 unused
   std::uint8_t count = 0;
   std::array<PdoMapEntry, kMaxMappedObjects> map{};
   std::uint8_t length_bytes = 0;

@@ -29,12 +29,15 @@ class SimulatedRobot::HostPort final : public can::CanBus {
   std::string_view name() const noexcept override { return inner_.name(); }
   can::SendResult send(const can::CanFrame& frame) noexcept override { return inner_.send(frame); }
   bool receive(can::CanFrame& frame) noexcept override { return inner_.receive(frame); }
+  bool receive_timed(can::CanFrame& frame, std::chrono::nanoseconds& arrival) noexcept override {
+    return inner_.receive_timed(frame, arrival);
+  }
+  // Time passes event by event, so the wait ends exactly when a frame arrives.
   bool wait_readable(std::chrono::nanoseconds timeout) noexcept override {
     if (inner_.wait_readable(std::chrono::nanoseconds(0))) return true;
-    // Let time pass in steps so that frames produced meanwhile end the wait early.
     const auto end = robot_.now() + timeout;
     while (robot_.now() < end) {
-      robot_.advance_to(std::min(end, robot_.now() + std::chrono::nanoseconds(100'000)));
+      robot_.advance_to(std::min(end, robot_.next_event_time()));
       if (inner_.wait_readable(std::chrono::nanoseconds(0))) return true;
     }
     return false;
@@ -59,7 +62,7 @@ class SimulatedRobot::SimClock final : public canopen::Clock {
 };
 
 SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamicsParams& physics,
-                               const config::DrivesConfig& drives)
+                               const config::DrivesConfig& drives, const SimBusTiming& timing)
     : geometry_(geometry), dynamics_(geometry, physics), clock_(std::make_unique<SimClock>(*this)) {
   if (drives.drive_count() != 9) {
     throw std::invalid_argument("the simulated robot has 9 joints, the drive plan lists " +
@@ -91,6 +94,7 @@ SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamic
       dc.counts_per_turn = drives.counts_per_turn;
       dc.power_up_position_rad = parking_[static_cast<int>(joint)];
       dc.noise_seed = seed++;
+      dc.sync_response_latency = timing.drive_sync_latency;
       drives_.push_back(std::make_unique<SimDrive>(dc));
       drives_.back()->connect(bus);
       drives_.back()->set_motor_state(parking_[static_cast<int>(joint)], 0.0);
@@ -145,20 +149,34 @@ void SimulatedRobot::step_physics(double dt_s) noexcept {
   status_ = dynamics_.step(dt_s, torque, last_hand_);
 }
 
+std::chrono::nanoseconds SimulatedRobot::next_event_time() const noexcept {
+  std::chrono::nanoseconds next = physics_time_ + max_step_;
+  for (const auto& bus : buses_)
+    next = std::min(next, bus->next_event_time());
+  return std::max(next, now_);
+}
+
 void SimulatedRobot::advance_to(std::chrono::nanoseconds t) noexcept {
-  while (now_ < t) {
-    const auto dt = std::min(t - now_, max_step_);
-    step_physics(static_cast<double>(dt.count()) * 1e-9);
-    now_ += dt;
+  if (t < now_) return;
+  // Runs at least once: frames queued for now start now (the caller may be waiting for them).
+  do {
+    const std::chrono::nanoseconds step_end = physics_time_ + max_step_;
+    const std::chrono::nanoseconds target = std::min(t, step_end);
+    // Frames first, each at its own instant; the drives see the state of the last step.
+    for (auto& bus : buses_)
+      bus->advance_to(target);
+    now_ = target;
+    if (target < step_end) break;
+    // The torque the drives applied during the step acts over it (zero-order hold).
+    step_physics(static_cast<double>(max_step_.count()) * 1e-9);
+    physics_time_ = step_end;
     const kin::Theta& th = dynamics_.theta();
     const kin::Theta& thd = dynamics_.theta_dot();
     for (std::size_t j = 0; j < drives_.size(); ++j) {
       drives_[j]->set_motor_state(th[static_cast<int>(j)], live_ ? thd[static_cast<int>(j)] : 0.0);
-      drives_[j]->advance_time(dt);
+      drives_[j]->advance_time(max_step_);
     }
-    for (auto& bus : buses_)
-      bus->advance_time(dt);
-  }
+  } while (now_ < t);
 }
 
 }  // namespace krhr::sim

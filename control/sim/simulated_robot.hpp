@@ -11,6 +11,7 @@
 #include "control/config/drives_config.hpp"
 #include "control/kinematics/geometry.hpp"
 #include "control/sim/robot_dynamics.hpp"
+#include "control/sim/sim_bus_timing.hpp"
 #include "control/sim/sim_drive.hpp"
 #include "control/sim/virtual_hand.hpp"
 
@@ -27,9 +28,12 @@ struct HandInput {
 
 // The whole simulated robot as the host sees it: one VirtualBus per bus of the drive plan, a
 // simulated CiA 402 drive per joint on it, and the rigid-body dynamics they drive. Simulated time
-// belongs to this object: advance_to() integrates the physics and runs the drives' timers; the
-// host ports advance it while the host waits on them (an SDO answer, a heartbeat, a feedback
-// deadline), exactly as time passes on a real bus.
+// belongs to this object: advance_to() runs the buses event by event (every frame at its exact
+// bit time, the drives reacting when a frame's last bit is on the wire), and at every multiple
+// of step() integrates the physics one step and runs the drives' timers (heartbeats, SDO
+// timeouts, fault reaction). The drives sample the motor state of the latest physics step.
+// The host ports advance time while the host waits on them (an SDO answer, a heartbeat, a
+// feedback deadline), jumping from bus event to bus event, exactly as time passes on a real bus.
 //
 // Until the drives are first enabled the robot rests on its parking support (physics frozen at
 // the parking pose); afterwards gravity acts whenever the drives let go, and mechanical hard
@@ -37,7 +41,7 @@ struct HandInput {
 class SimulatedRobot {
  public:
   SimulatedRobot(const kin::Geometry& geometry, const RobotDynamicsParams& physics,
-                 const config::DrivesConfig& drives);
+                 const config::DrivesConfig& drives, const SimBusTiming& timing = {});
   ~SimulatedRobot();
   SimulatedRobot(const SimulatedRobot&) = delete;
   SimulatedRobot& operator=(const SimulatedRobot&) = delete;
@@ -49,8 +53,13 @@ class SimulatedRobot {
   [[nodiscard]] canopen::Clock& clock() noexcept;
   [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return now_; }
 
-  // Integrates up to `t` (no-op when t is not in the future). Allocation-free.
+  // Runs everything up to `t`, including what is due at `t` itself (no-op for a past `t`).
+  // Allocation-free.
   void advance_to(std::chrono::nanoseconds t) noexcept;
+  // The next instant anything happens: a bus event or the next physics step.
+  [[nodiscard]] std::chrono::nanoseconds next_event_time() const noexcept;
+  // The physics step (one control period of the drive plan); steps fall on its multiples.
+  [[nodiscard]] std::chrono::nanoseconds step() const noexcept { return max_step_; }
 
   void set_hand(const HandInput& hand) noexcept { hand_ = hand; }
   [[nodiscard]] const HandInput& hand() const noexcept { return hand_; }
@@ -77,6 +86,7 @@ class SimulatedRobot {
   std::vector<std::unique_ptr<SimDrive>> drives_;
   std::unique_ptr<SimClock> clock_;
   std::chrono::nanoseconds now_{0};
+  std::chrono::nanoseconds physics_time_{0};  // a multiple of max_step_
   std::chrono::nanoseconds max_step_{std::chrono::milliseconds(1)};
   HandInput hand_;
   HandWrench last_hand_;

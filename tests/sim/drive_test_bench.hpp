@@ -2,6 +2,10 @@
 
 // A hand-written CANopen host for the simulated-drive tests: it encodes and decodes the
 // CiA 301 frames itself, independently of the drive's code, and talks over a real VirtualBus.
+// The bus has real timing: what the host sends reaches the drive when its last bit is on the
+// wire, and the drive's answers after theirs. send() settles: it runs the bus until nothing is
+// on the wire or queued (the drive's own timers do not run meanwhile), so every request has
+// been answered when it returns; queue() and port() leave the timing to the test.
 
 #include <gtest/gtest.h>
 
@@ -72,8 +76,19 @@ class DriveBench {
   can::VirtualBus& bus() { return bus_; }
   [[nodiscard]] std::uint8_t id() const { return drive_.node_id(); }
 
-  void send(const can::CanFrame& f) { ASSERT_EQ(port_.send(f), can::SendResult::kOk); }
+  void send(const can::CanFrame& f) {
+    ASSERT_EQ(port_.send(f), can::SendResult::kOk);
+    settle();
+  }
+  // Queues a frame without settling.
+  void queue(const can::CanFrame& f) { ASSERT_EQ(port_.send(f), can::SendResult::kOk); }
+  can::CanBus& port() { return port_; }
+  void settle() {
+    for (int guard = 0; guard < 100'000 && !bus_.idle(); ++guard)
+      bus_.advance_to(bus_.next_event_time());
+  }
   std::vector<can::CanFrame> drain() {
+    settle();
     std::vector<can::CanFrame> frames;
     can::CanFrame f;
     while (port_.receive(f))
@@ -93,7 +108,12 @@ class DriveBench {
   }
   void start() { nmt(0x01); }
   void sync() { send(frame(0x080, {})); }
-  void advance(std::chrono::nanoseconds dt) { drive_.advance_time(dt); }
+  void sync(std::uint8_t counter) { send(frame(0x080, {counter})); }
+  // Bus and drive together: frames due meanwhile go out first, then the drive's timers run.
+  void advance(std::chrono::nanoseconds dt) {
+    bus_.advance_time(dt);
+    drive_.advance_time(dt);
+  }
 
   // --- SDO client (CiA 301) -------------------------------------------------------------
   // Sends one request and returns the one answer (fails the test if there is none).

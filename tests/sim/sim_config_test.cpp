@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -51,6 +52,18 @@ TEST(SimConfig, EmptySectionIsCompleteAndGivenKeysOverrideTheDefaults) {
   EXPECT_EQ(p.substeps, 8);
   EXPECT_EQ(p.gravity_m_s2, 0.0);
   EXPECT_EQ(p.jaw_mass_kg, 0.05);  // untouched
+}
+
+TEST(SimConfig, TheDrivesSyncLatencyIsReadFromTheSameSection) {
+  using namespace std::chrono_literals;
+  EXPECT_EQ(sim_timing_from_document(json::object(), "robot.json").drive_sync_latency, 40us);
+  const json doc = {{"sim", {{"drive_sync_latency_us", 150}, {"substeps", 2}}}};
+  EXPECT_EQ(sim_timing_from_document(doc, "robot.json").drive_sync_latency, 150us);
+  EXPECT_EQ(sim_params_from_document(doc, "robot.json").substeps, 2) << "physics unaffected";
+  const std::string e = error_of(json{{"drive_sync_latency_us", -1}});
+  EXPECT_NE(e.find("sim.drive_sync_latency_us = -1"), std::string::npos) << e;
+  EXPECT_NE(e.find("0..10000"), std::string::npos) << e;
+  EXPECT_NE(error_of(json{{"drive_sync_latency_us", 2.5}}), "");
 }
 
 TEST(SimConfig, RoundTripsThroughJson) {

@@ -17,7 +17,12 @@ TEST(SimDriveAllocation, RunsCyclesSdoHeartbeatsAndFaultsWithoutAllocating) {
   SimDriveConfig config;  // with velocity noise
   SimDrive drive(config);
   drive.connect(bus);
-  const auto send = [&](const can::CanFrame& f) { EXPECT_EQ(host.send(f), can::SendResult::kOk); };
+  // The bus has timing: every request waits for its answer, as a host would.
+  const auto send = [&](const can::CanFrame& f) {
+    EXPECT_EQ(host.send(f), can::SendResult::kOk);
+    while (!bus.idle())
+      bus.advance_to(bus.next_event_time());
+  };
   const auto sdo = [&](std::vector<std::uint8_t> bytes) { send(frame(0x601, std::move(bytes))); };
   sdo({0x2B, 0x17, 0x10, 0x00, 10, 0, 0, 0});      // heartbeat 10 ms
   sdo({0x23, 0x16, 0x10, 0x01, 100, 0, 0x7F, 0});  // watch host 0x7F, 100 ms
@@ -61,6 +66,7 @@ TEST(SimDriveAllocation, RunsCyclesSdoHeartbeatsAndFaultsWithoutAllocating) {
       send(shutdown);
       send(enable);
     }
+    bus.advance_time(1ms);
     drive.advance_time(1ms);
     drain();
   }

@@ -24,6 +24,8 @@ TEST(SimDriveNmt, SendsItsBootUpMessageAtPowerUpAndIsPreOperational) {
   SimDrive drive(config);
   drive.connect(bus);
   can::CanFrame f;
+  EXPECT_FALSE(port.receive(f)) << "not before its last bit is on the wire";
+  bus.advance_time(std::chrono::microseconds(100));
   ASSERT_TRUE(port.receive(f));
   EXPECT_EQ(f, frame(0x703, {0x00}));
   EXPECT_FALSE(port.receive(f));

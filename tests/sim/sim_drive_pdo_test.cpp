@@ -256,5 +256,56 @@ TEST(SimDrivePdo, IgnoresADisabledRpdo) {
   EXPECT_EQ(bench.drive().applied_torque_Nm(), 0.0);
 }
 
+TEST(SimDrivePdo, QueuesItsSynchronousTpdosItsLatencyAfterTheSyncEnded) {
+  SimDriveConfig config = quiet_config();
+  config.sync_response_latency = 40us;
+  DriveBench bench(config);
+  bench.start();
+  bench.drain();
+  const auto t0 = bench.bus().now();
+  bench.queue(frame(0x080, {}));
+  bench.settle();
+  can::CanFrame f;
+  std::chrono::nanoseconds at{0};
+  std::vector<std::pair<std::uint32_t, std::chrono::nanoseconds>> seen;
+  while (bench.port().receive_timed(f, at))
+    seen.emplace_back(f.id, at - t0);
+  ASSERT_EQ(seen.size(), 2u) << "TPDO1 and TPDO2 (type 1 at power-up)";
+  // SYNC 51 us, latency 40 us, then the TPDO1's own bits (8 bytes of zeros at rest: 126), and
+  // the TPDO2 right behind it (4 bytes: at least 47 + 32 bits).
+  EXPECT_EQ(seen[0].first, 0x181u);
+  EXPECT_EQ(seen[0].second, 51us + 40us + 126us);
+  EXPECT_EQ(seen[1].first, 0x281u);
+  EXPECT_GE(seen[1].second, seen[0].second + 79us);
+}
+
+TEST(SimDrivePdo, StaggersACyclicTpdoByItsSyncStartValueWhenTheSyncCarriesACounter) {
+  DriveBench bench(quiet_config());
+  ASSERT_EQ(bench.write_u8(0x1801, 2, 5), 0u);  // every 5th SYNC
+  ASSERT_EQ(bench.write_u8(0x1801, 6, 3), 0u);  // first at counter 3
+  EXPECT_EQ(bench.read(0x1801, 0), 6u) << "sub 6 exists";
+  bench.start();
+  bench.drain();
+  std::vector<int> tpdo2_counters;
+  for (int k = 0; k < 15; ++k) {
+    const auto counter = static_cast<std::uint8_t>(k % 5 + 1);
+    bench.sync(counter);
+    for (const auto& f : bench.drain())
+      if (f.id == 0x281) tpdo2_counters.push_back(counter);
+  }
+  EXPECT_EQ(tpdo2_counters, (std::vector<int>{3, 3, 3}));
+  // Without a counter in the SYNC the start value cannot apply: every 5th from operational.
+  bench.nmt(0x80);
+  bench.start();
+  bench.drain();
+  int without = 0;
+  for (int k = 1; k <= 10; ++k) {
+    bench.sync();
+    for (const auto& f : bench.drain())
+      if (f.id == 0x281) without += k % 5 == 0 ? 1 : 100;
+  }
+  EXPECT_EQ(without, 2);
+}
+
 }  // namespace
 }  // namespace krhr::sim::test
