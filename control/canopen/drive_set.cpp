@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/can/frame_timing.hpp"
 #include "control/canopen/byte_order.hpp"
 #include "control/canopen/cob_id.hpp"
 #include "control/canopen/emcy.hpp"
@@ -52,12 +53,30 @@ constexpr std::string_view send_result_text(can::SendResult r) noexcept {
   }
   return "frame not sent";
 }
+
+CycleSchedule schedule_of(const config::DrivesConfig& config) {
+  config::validate_drives_config(config, "DriveSet");
+  return cycle_schedule(compute_bus_plan(config));
+}
 }  // namespace
 
 DriveSet::DriveSet(std::span<can::CanBus* const> buses, const config::DrivesConfig& config,
                    Clock& clock)
+    : DriveSet(buses, config, clock, schedule_of(config)) {}
+
+DriveSet::DriveSet(std::span<can::CanBus* const> buses, const config::DrivesConfig& config,
+                   Clock& clock, const CycleSchedule& schedule)
     : clock_(clock) {
   config::validate_drives_config(config, "DriveSet");
+  if (schedule.feedback_deadline.size() != config.buses.size() ||
+      schedule.host_heartbeat_slots.empty() ||
+      schedule.host_heartbeat_slots.size() > host_heartbeat_slot_.size()) {
+    throw std::invalid_argument("DriveSet: the cycle schedule does not match the configuration (" +
+                                std::to_string(schedule.feedback_deadline.size()) +
+                                " bus deadlines, " +
+                                std::to_string(schedule.host_heartbeat_slots.size()) +
+                                " cycle slots; expected one deadline per bus and 1..240 slots)");
+  }
   if (buses.size() != config.buses.size()) {
     throw std::invalid_argument("DriveSet: " + std::to_string(buses.size()) +
                                 " buses given, the configuration lists " +
@@ -72,7 +91,11 @@ DriveSet::DriveSet(std::span<can::CanBus* const> buses, const config::DrivesConf
   units_.counts_per_turn = config.counts_per_turn;
   units_.rated_torque_Nm = config.rated_torque_mNm * 1e-3;
   period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / config.rate_hz)));
-  wait_fraction_ = config.feedback_wait_fraction;
+  sync_overflow_ = schedule.sync_overflow;
+  slot_count_ = schedule.host_heartbeat_slots.size();
+  for (std::size_t i = 0; i < slot_count_; ++i)
+    host_heartbeat_slot_[i] = schedule.host_heartbeat_slots[i];
+  drive_heartbeats_ = schedule.drive_heartbeats;
   max_missed_ = static_cast<std::uint32_t>(config.max_missed_cycles);
   max_status_gap_ = static_cast<std::uint32_t>(config.tpdo2_every + config.max_missed_cycles);
   const auto hb_period = std::chrono::milliseconds(config.heartbeat_ms);
@@ -89,6 +112,8 @@ DriveSet::DriveSet(std::span<can::CanBus* const> buses, const config::DrivesConf
     }
     BusSlot& slot = buses_[b];
     slot.bus = buses[b];
+    slot.bitrate_bit_s = config.buses[b].bitrate_bit_s;
+    slot.timing.deadline = schedule.feedback_deadline[b];
     slot.drive_of_node.fill(kNone);
     for (const std::uint8_t node : config.buses[b].nodes) {
       DriveSlot& d = drives_[count_];
@@ -133,37 +158,53 @@ void DriveSet::begin_cycle() noexcept {
   events_.clear();
   cycle_start_ = clock_.now();
   if (!heartbeats_armed_) {
-    for (std::size_t i = 0; i < count_; ++i)
-      drives_[i].heartbeat.arm(cycle_start_);
+    if (drive_heartbeats_) {
+      for (std::size_t i = 0; i < count_; ++i)
+        drives_[i].heartbeat.arm(cycle_start_);
+    }
     heartbeats_armed_ = true;
   }
   for (std::size_t i = 0; i < count_; ++i) {
     feedback_[i].fresh = false;
     feedback_[i].status_fresh = false;
   }
+  // What arrived since the previous deadline belongs to the previous SYNC: late.
   for (std::size_t b = 0; b < bus_count_; ++b)
     drain(b, Phase::kLate);
+  sync_counter_ =
+      sync_overflow_ >= 2 ? static_cast<std::uint8_t>((cycle_ - 1) % sync_overflow_ + 1) : 0;
+  const can::CanFrame sync = make_sync_frame(sync_counter_);
   for (std::size_t b = 0; b < bus_count_; ++b) {
-    const can::SendResult r = buses_[b].sync.produce(*buses_[b].bus);
+    BusSlot& slot = buses_[b];
+    slot.timing.last_arrival = std::chrono::nanoseconds(-1);
+    slot.sync_end = cycle_start_ + can::frame_duration(sync, slot.bitrate_bit_s);
+    const can::SendResult r = slot.sync.produce(*slot.bus, sync_counter_);
     if (r != can::SendResult::kOk) {
       ++send_failures_;
       push(DriveEventKind::kSendFailed, b, kNone, static_cast<std::uint32_t>(r), kSyncId,
            send_result_text(r));
     }
   }
-  if (host_heartbeat_.due(cycle_start_)) {
-    for (std::size_t b = 0; b < bus_count_; ++b)
-      send_on(b, host_heartbeat_.frame());
-  }
 }
 
 std::chrono::nanoseconds DriveSet::feedback_deadline() const noexcept {
-  return cycle_start_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                            static_cast<double>(period_.count()) * wait_fraction_));
+  std::chrono::nanoseconds latest{0};
+  for (std::size_t b = 0; b < bus_count_; ++b)
+    latest = std::max(latest, buses_[b].timing.deadline);
+  return cycle_start_ + latest;
 }
 
-CollectResult DriveSet::collect_feedback() noexcept {
-  return collect_feedback(feedback_deadline());
+// In the cycle slots the plan keeps for it (the compute window of cycles without TPDO2), once
+// a heartbeat period has passed; half a period of tolerance keeps it in its slot when the
+// cycle starts jitter.
+void DriveSet::send_host_heartbeat() noexcept {
+  if (!host_heartbeat_slot_[static_cast<std::size_t>((cycle_ - 1) % slot_count_)]) return;
+  const auto period = host_heartbeat_.period();
+  if (host_heartbeat_sent_ && cycle_start_ - last_host_heartbeat_ < period - period_ / 2) return;
+  host_heartbeat_sent_ = true;
+  last_host_heartbeat_ = cycle_start_;
+  for (std::size_t b = 0; b < bus_count_; ++b)
+    send_on(b, host_heartbeat_.frame());
 }
 
 bool DriveSet::bus_complete(std::size_t bus) const noexcept {
@@ -173,10 +214,11 @@ bool DriveSet::bus_complete(std::size_t bus) const noexcept {
   return true;
 }
 
-CollectResult DriveSet::collect_feedback(std::chrono::nanoseconds deadline) noexcept {
+CollectResult DriveSet::collect_feedback() noexcept {
   for (std::size_t b = 0; b < bus_count_; ++b)
     drain(b, Phase::kCollect);
   for (std::size_t b = 0; b < bus_count_; ++b) {
+    const std::chrono::nanoseconds deadline = cycle_start_ + buses_[b].timing.deadline;
     while (!bus_complete(b) && !buses_[b].bus_off) {
       const std::chrono::nanoseconds now = clock_.now();
       if (now >= deadline || !buses_[b].bus->wait_readable(deadline - now)) break;
@@ -184,9 +226,12 @@ CollectResult DriveSet::collect_feedback(std::chrono::nanoseconds deadline) noex
     }
   }
   // Whatever reached the other buses while one was waited on.
-  for (std::size_t b = 0; b < bus_count_; ++b)
+  for (std::size_t b = 0; b < bus_count_; ++b) {
     drain(b, Phase::kCollect);
+    if (bus_complete(b)) ++buses_[b].timing.complete_cycles;
+  }
   finish_collect();
+  send_host_heartbeat();
 
   bool all_fresh = true;
   for (std::size_t i = 0; i < count_; ++i) {
@@ -203,8 +248,22 @@ void DriveSet::drain(std::size_t bus, Phase phase) noexcept {
   while (b.poll_event(e))
     handle_bus_event(bus, e);
   can::CanFrame f;
-  while (b.receive(f))
-    handle_frame(bus, f, phase);
+  std::chrono::nanoseconds arrival{0};
+  while (b.receive_timed(f, arrival))
+    handle_frame(bus, f, phase, arrival);
+}
+
+void DriveSet::take_late_feedback(std::size_t bus, std::size_t drive, std::int32_t counts,
+                                  std::int32_t velocity) noexcept {
+  DriveFeedback& fb = feedback_[drive];
+  ++fb.late_frames;
+  ++buses_[bus].timing.late_frames;
+  fb.position_counts = counts;
+  fb.velocity_raw = velocity;
+  fb.position_rad = position_of(drives_[drive], counts);
+  fb.velocity_rad_s = Units::velocity_to_rad_s(velocity);
+  fb.received = true;
+  ++drives_[drive].late_since_fresh;
 }
 
 void DriveSet::handle_bus_event(std::size_t bus, const can::BusEvent& e) noexcept {
@@ -214,7 +273,8 @@ void DriveSet::handle_bus_event(std::size_t bus, const can::BusEvent& e) noexcep
        bus_event_text(e.kind));
 }
 
-void DriveSet::handle_frame(std::size_t bus, const can::CanFrame& f, Phase phase) noexcept {
+void DriveSet::handle_frame(std::size_t bus, const can::CanFrame& f, Phase phase,
+                            std::chrono::nanoseconds arrival) noexcept {
   if (f.rtr || f.id > can::kMaxStandardId) return;
   const std::uint32_t fc = function_code(f.id);
   const std::uint8_t node = node_of(f.id);
@@ -230,16 +290,25 @@ void DriveSet::handle_frame(std::size_t bus, const can::CanFrame& f, Phase phase
         push(DriveEventKind::kMalformedFrame, bus, drive, f.id, f.dlc, "TPDO1 of the wrong length");
         return;
       }
-      if (phase == Phase::kLate) {
-        ++fb.late_frames;
+      const auto counts = load_le<std::int32_t>(&f.data[0]);
+      const auto velocity = load_le<std::int32_t>(&f.data[4]);
+      // After this cycle's deadline, or on the wire before this cycle's SYNC could have ended:
+      // the answer to an earlier SYNC.
+      BusSlot& slot = buses_[bus];
+      const bool timed = arrival != can::CanBus::kUnknownArrival;
+      if (phase == Phase::kLate || (timed && arrival < slot.sync_end)) {
+        take_late_feedback(bus, i, counts, velocity);
         return;
       }
-      fb.position_counts = load_le<std::int32_t>(&f.data[0]);
-      fb.velocity_raw = load_le<std::int32_t>(&f.data[4]);
+      fb.position_counts = counts;
+      fb.velocity_raw = velocity;
       fb.position_rad = position_of(d, fb.position_counts);
       fb.velocity_rad_s = Units::velocity_to_rad_s(fb.velocity_raw);
       fb.fresh = true;
       fb.received = true;
+      const std::chrono::nanoseconds since_start = (timed ? arrival : clock_.now()) - cycle_start_;
+      slot.timing.last_arrival = std::max(slot.timing.last_arrival, since_start);
+      slot.timing.max_arrival = std::max(slot.timing.max_arrival, since_start);
       return;
     }
     case kTpdo2Base: {
@@ -297,6 +366,7 @@ void DriveSet::finish_collect() noexcept {
     const auto drive = static_cast<std::int16_t>(i);
     if (fb.fresh) {
       fb.missed_cycles = 0;
+      d.late_since_fresh = 0;
       ++fb.fresh_cycles;
     } else {
       ++fb.missed_cycles;
@@ -304,8 +374,10 @@ void DriveSet::finish_collect() noexcept {
       if (fb.missed_cycles > max_missed_ && !fb.feedback_lost) {
         fb.feedback_lost = true;
         d.proxy.disable();
-        push(DriveEventKind::kFeedbackLost, d.bus, drive, fb.missed_cycles, 0,
-             "feedback PDO missing for more cycles than allowed");
+        push(DriveEventKind::kFeedbackLost, d.bus, drive, fb.missed_cycles, d.late_since_fresh,
+             d.late_since_fresh > 0
+                 ? "feedback PDO late (after the bus plan's deadline) for more cycles than allowed"
+                 : "feedback PDO missing for more cycles than allowed");
       }
     }
     fb.cycles_since_status = fb.status_fresh ? 0 : fb.cycles_since_status + 1;
@@ -315,7 +387,7 @@ void DriveSet::finish_collect() noexcept {
       push(DriveEventKind::kStatusLost, d.bus, drive, fb.cycles_since_status, 0,
            "statusword PDO missing for more cycles than allowed");
     }
-    if (d.heartbeat.check(now)) {
+    if (drive_heartbeats_ && d.heartbeat.check(now)) {
       fb.heartbeat_lost = true;
       d.proxy.disable();
       push(DriveEventKind::kHeartbeatLost, d.bus, drive, 0, 0, "heartbeat lost");
@@ -383,7 +455,7 @@ void DriveSet::fault_reset() noexcept {
     fb.feedback_lost = fb.status_lost = fb.heartbeat_lost = fb.rebooted = false;
     fb.missed_cycles = 0;
     fb.cycles_since_status = 0;
-    drives_[i].heartbeat.arm(now);
+    if (drive_heartbeats_) drives_[i].heartbeat.arm(now);
     drives_[i].proxy.disable();
     drives_[i].proxy.fault_reset();
   }

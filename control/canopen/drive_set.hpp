@@ -6,6 +6,7 @@
 #include <span>
 
 #include "control/can/can_bus.hpp"
+#include "control/canopen/bus_plan.hpp"
 #include "control/canopen/cia402_drive.hpp"
 #include "control/canopen/clock.hpp"
 #include "control/canopen/drive_event.hpp"
@@ -29,7 +30,7 @@ struct DriveFeedback {
   Cia402State state = Cia402State::kUnknown;
   NmtState nmt = NmtState::kUnknown;
 
-  bool fresh = false;               // TPDO1 of this cycle arrived before the deadline
+  bool fresh = false;               // TPDO1 of this cycle's SYNC arrived before the deadline
   bool status_fresh = false;        // TPDO2 arrived this cycle
   bool received = false;            // any TPDO1 since start
   std::uint32_t missed_cycles = 0;  // consecutive cycles without TPDO1
@@ -43,7 +44,10 @@ struct DriveFeedback {
 
   std::uint64_t fresh_cycles = 0;
   std::uint64_t stale_cycles = 0;
-  std::uint64_t late_frames = 0;  // TPDO1 that arrived after its cycle's deadline
+  // TPDO1 that arrived after its cycle's deadline. Its values are taken as the held feedback
+  // (not fresh), so the next cycle holds the newest position; the cycle it belonged to still
+  // counts as missed.
+  std::uint64_t late_frames = 0;
 
   [[nodiscard]] bool host_fault() const noexcept {
     return feedback_lost || status_lost || heartbeat_lost || rebooted;
@@ -52,6 +56,17 @@ struct DriveFeedback {
     return state == Cia402State::kFault || state == Cia402State::kFaultReactionActive;
   }
   [[nodiscard]] bool enabled() const noexcept { return state == Cia402State::kOperationEnabled; }
+};
+
+// The feedback timing of one bus, measured by the host (times from the cycle start, when the
+// SYNC was queued). A frame's arrival is the instant its last bit left the wire when the bus
+// can tell (the simulated bus can), else when the host read it.
+struct BusFeedbackTiming {
+  std::chrono::nanoseconds deadline{0};       // from the bus plan
+  std::chrono::nanoseconds last_arrival{-1};  // of the last on-time TPDO1 this cycle; -1: none
+  std::chrono::nanoseconds max_arrival{-1};   // the latest such arrival since start
+  std::uint64_t complete_cycles = 0;          // every drive's TPDO1 on time
+  std::uint64_t late_frames = 0;              // TPDO1 after the deadline, this bus
 };
 
 enum class CollectResult : std::uint8_t {
@@ -72,11 +87,15 @@ enum class EnableResult : std::uint8_t {
   kFaultPending,      // a host-side fault is latched: fault_reset() first
 };
 
-// The per-cycle exchange with N drives on M buses (DESIGN section 3):
-//   begin_cycle()        SYNC on every bus (and the host heartbeat when due);
-//   collect_feedback()   TPDOs until every drive answered or the deadline (a part of the
-//                        period) passed; EMCY, heartbeat, boot-up and bus conditions -> events;
+// The per-cycle exchange with N drives on M buses (DESIGN section 3), timed by the bus plan:
+//   begin_cycle()        SYNC on every bus, with the counter 1..overflow that staggers TPDO2;
+//   collect_feedback()   TPDOs until every drive answered or the bus's deadline passed (the
+//                        plan's worst-case arrival of its last TPDO1 plus a margin); EMCY,
+//                        heartbeat, boot-up and bus conditions -> events; then the host
+//                        heartbeat when due, in the cycle slots the plan keeps for it;
 //   send_commands()      one RPDO1 per drive (controlword + target torque).
+// Late feedback (a TPDO1 after its deadline) is counted and used as the held value of the next
+// cycle; the cycle it belonged to counts as missed (max_missed_cycles in a row: fault).
 // Everything after construction is noexcept and allocation-free; the clock and the buses are
 // injected. enable()/disable()/quick_stop()/fault_reset() are requests that the cycle turns
 // into controlwords (controlwords()), one CiA 402 transition at a time.
@@ -87,15 +106,17 @@ class DriveSet {
   static constexpr std::size_t kMaxEvents = 64;
   using EventList = FixedEventList<kMaxEvents>;
 
-  // `buses[i]` is config.buses[i] (names must match). Throws std::invalid_argument.
+  // `buses[i]` is config.buses[i] (names must match). Throws std::invalid_argument. Without a
+  // schedule, the one of compute_bus_plan(config).
   DriveSet(std::span<can::CanBus* const> buses, const config::DrivesConfig& config, Clock& clock);
+  DriveSet(std::span<can::CanBus* const> buses, const config::DrivesConfig& config, Clock& clock,
+           const CycleSchedule& schedule);
 
   [[nodiscard]] std::size_t size() const noexcept { return count_; }
 
   void begin_cycle() noexcept;
-  // Deadline: the start of the cycle + feedback_wait_fraction of the period.
+  // Each bus waits until its deadline from the schedule.
   [[nodiscard]] CollectResult collect_feedback() noexcept;
-  [[nodiscard]] CollectResult collect_feedback(std::chrono::nanoseconds deadline) noexcept;
   [[nodiscard]] CommandResult send_commands(std::span<const double> torques_Nm,
                                             std::span<const std::uint16_t> controlwords) noexcept;
   // With the controlwords of the CiA 402 proxies.
@@ -128,7 +149,14 @@ class DriveSet {
 
   [[nodiscard]] bool bus_fault() const noexcept;  // a bus is off
   [[nodiscard]] std::uint64_t cycle() const noexcept { return cycle_; }
+  // The latest of the buses' deadlines of this cycle (absolute, on the clock).
   [[nodiscard]] std::chrono::nanoseconds feedback_deadline() const noexcept;
+  [[nodiscard]] std::size_t bus_count() const noexcept { return bus_count_; }
+  [[nodiscard]] const BusFeedbackTiming& bus_timing(std::size_t bus) const noexcept {
+    return buses_[bus].timing;
+  }
+  // The SYNC counter of this cycle (0: none).
+  [[nodiscard]] std::uint8_t sync_counter() const noexcept { return sync_counter_; }
   [[nodiscard]] const Units& units() const noexcept { return units_; }
   [[nodiscard]] std::uint64_t send_failures() const noexcept { return send_failures_; }
 
@@ -139,6 +167,9 @@ class DriveSet {
     SyncProducer sync;
     bool bus_off = false;
     std::uint8_t drives = 0;
+    std::uint32_t bitrate_bit_s = 1'000'000;
+    std::chrono::nanoseconds sync_end{0};  // earliest end of this cycle's SYNC on the wire
+    BusFeedbackTiming timing;
   };
   struct DriveSlot {
     std::uint8_t bus = 0;
@@ -148,11 +179,16 @@ class DriveSet {
     std::int32_t ref_counts = 0;
     double ref_rad = 0;
     bool referenced = false;
+    std::uint32_t late_since_fresh = 0;  // late TPDO1s since the last on-time one
   };
   enum class Phase : std::uint8_t { kLate, kCollect };
 
   void drain(std::size_t bus, Phase phase) noexcept;
-  void handle_frame(std::size_t bus, const can::CanFrame& f, Phase phase) noexcept;
+  void handle_frame(std::size_t bus, const can::CanFrame& f, Phase phase,
+                    std::chrono::nanoseconds arrival) noexcept;
+  void take_late_feedback(std::size_t bus, std::size_t drive, std::int32_t counts,
+                          std::int32_t velocity) noexcept;
+  void send_host_heartbeat() noexcept;
   void handle_bus_event(std::size_t bus, const can::BusEvent& e) noexcept;
   void finish_collect() noexcept;
   [[nodiscard]] bool bus_complete(std::size_t bus) const noexcept;
@@ -164,7 +200,13 @@ class DriveSet {
   Clock& clock_;
   Units units_;
   std::chrono::nanoseconds period_{};
-  double wait_fraction_ = 0.4;
+  std::uint8_t sync_overflow_ = 0;
+  std::uint8_t sync_counter_ = 0;
+  std::array<bool, kMaxSyncCounter> host_heartbeat_slot_{};
+  std::size_t slot_count_ = 1;
+  bool drive_heartbeats_ = false;
+  std::chrono::nanoseconds last_host_heartbeat_{0};
+  bool host_heartbeat_sent_ = false;
   std::uint32_t max_missed_ = 5;
   std::uint32_t max_status_gap_ = 10;
   std::array<double, kMaxDrives> parking_rad_{};

@@ -22,16 +22,23 @@ using test::ManualClock;
 
 constexpr double kPi = std::numbers::pi;
 
-// The default plan: can0..can2, nodes 1..3 each, 1 kHz, TPDO2 every 5th SYNC.
+// The default plan: can0..can2, nodes 1..3 each, 1 kHz, TPDO2 every 5th SYNC, staggered by
+// SYNC start values 1..3 (as bring-up writes them).
 class DriveSetTest : public ::testing::Test {
  protected:
-  DriveSetTest() {
+  DriveSetTest() { build(); }
+
+  void build() {
+    buses.clear();
+    drives.clear();
+    bus_ptrs.clear();
     for (int b = 0; b < 3; ++b) {
       buses.push_back(std::make_unique<FakeCanBus>("can" + std::to_string(b), clock));
       for (std::uint8_t n = 1; n <= 3; ++n) {
         auto d = std::make_unique<FakeDrive>(n);
         d->nmt = NmtState::kOperational;
         d->od[FakeDrive::key(0x1801, 2)].value = 5;
+        d->od[FakeDrive::key(0x1801, 6)].value = n;
         d->heartbeat_every_syncs = 10;
         buses.back()->nodes.push_back(d.get());
         drives.push_back(std::move(d));
@@ -76,7 +83,23 @@ TEST_F(DriveSetTest, BeginCycleSendsSyncOnEveryBusFirst) {
   for (const auto& b : buses) {
     ASSERT_GE(b->sent.size(), 1u);
     EXPECT_EQ(b->sent[0].id, 0x080u);
-    EXPECT_EQ(b->sent[0].dlc, 0);
+    EXPECT_EQ(b->sent[0].dlc, 1) << "with the SYNC counter (0x1019 = tpdo2_every)";
+    EXPECT_EQ(b->sent[0].data[0], 1);
+  }
+}
+
+TEST_F(DriveSetTest, TheSyncCounterRunsOneToFiveAndStaggersTpdo2) {
+  for (int cycle = 1; cycle <= 15; ++cycle) {
+    (void)run_cycle();
+    EXPECT_EQ(set->sync_counter(), (cycle - 1) % 5 + 1);
+    int status = 0;
+    for (std::size_t i = 0; i < 3; ++i)  // the drives of can0
+      status += set->feedback(i).status_fresh ? 1 : 0;
+    EXPECT_EQ(status, (cycle - 1) % 5 < 3 ? 1 : 0)
+        << "one TPDO2 per cycle at most, cycle " << cycle;
+    if ((cycle - 1) % 5 < 3) {
+      EXPECT_TRUE(set->feedback(static_cast<std::size_t>((cycle - 1) % 5)).status_fresh);
+    }
   }
 }
 
@@ -84,8 +107,8 @@ TEST_F(DriveSetTest, FreshFeedbackIsDecodedToSiUnits) {
   drives[4]->position = 4096;    // a quarter turn
   drives[4]->velocity = -60000;  // -60 rpm
   drives[4]->torque_actual = -1000;
-  for (int i = 0; i < 5; ++i)
-    (void)run_cycle();  // TPDO2 arrives on the 5th SYNC
+  for (int i = 0; i < 2; ++i)
+    (void)run_cycle();  // drive 4 = can1 node 2: TPDO2 at SYNC counter 2
   const DriveFeedback& fb = set->feedback(4);
   EXPECT_TRUE(fb.fresh);
   EXPECT_TRUE(fb.status_fresh);
@@ -94,7 +117,7 @@ TEST_F(DriveSetTest, FreshFeedbackIsDecodedToSiUnits) {
   EXPECT_DOUBLE_EQ(fb.torque_Nm, -0.513);
   EXPECT_EQ(fb.state, Cia402State::kSwitchOnDisabled);
   EXPECT_EQ(set->controlwords()[4], 0x06);  // disabled request: shutdown
-  EXPECT_EQ(fb.fresh_cycles, 5u);
+  EXPECT_EQ(fb.fresh_cycles, 2u);
   EXPECT_EQ(fb.stale_cycles, 0u);
 }
 
@@ -105,12 +128,15 @@ TEST_F(DriveSetTest, AllFreshFeedbackNeedsNoWaiting) {
   EXPECT_EQ(clock.now(), start);
 }
 
-TEST_F(DriveSetTest, MissingPdoWaitsOnlyUntilTheDeadline) {
+TEST_F(DriveSetTest, MissingPdoWaitsOnlyUntilTheDeadlineOfTheBusPlan) {
   drives[7]->send_tpdo1 = false;
   const auto start = clock.now();
   set->begin_cycle();
   EXPECT_EQ(set->collect_feedback(), CollectResult::kHolding);
-  EXPECT_EQ(clock.now() - start, 400us);  // 40 % of the 1 ms period, not more
+  // The plan's worst-case arrival of the last TPDO1 plus the margin (bus_plan_test): SYNC with
+  // counter 59 us + drive latency 40 us + 3 x 132 us + 20 us = 515 us.
+  EXPECT_EQ(clock.now() - start, 515us);
+  EXPECT_EQ(set->bus_timing(2).deadline, 515us);
   EXPECT_FALSE(set->feedback(7).fresh);
   EXPECT_TRUE(set->feedback(6).fresh);
   EXPECT_TRUE(set->feedback(8).fresh);
@@ -145,16 +171,75 @@ TEST_F(DriveSetTest, MissingPdoHoldsTheLastFeedbackForFiveCyclesThenFaults) {
   EXPECT_EQ(run_cycle(), CollectResult::kAllFresh);
 }
 
-TEST_F(DriveSetTest, TpdoArrivingAfterItsCycleIsCountedLateNotUsed) {
+TEST_F(DriveSetTest, TpdoArrivingAfterItsDeadlineIsCountedLateAndHeldForTheNextCycle) {
   (void)run_cycle();
   can::CanFrame late;
   late.id = 0x181;  // drive 0
   late.dlc = 8;
   late.data[0] = 0x55;
-  buses[0]->push_rx(late);
-  (void)run_cycle();
+  buses[0]->push_rx(late);  // after the previous collect: late
+  drives[0]->send_tpdo1 = false;
+  set->begin_cycle();
   EXPECT_EQ(set->feedback(0).late_frames, 1u);
+  EXPECT_EQ(set->bus_timing(0).late_frames, 1u);
+  EXPECT_FALSE(set->feedback(0).fresh);
+  EXPECT_EQ(set->feedback(0).position_counts, 0x55) << "the late values are the held ones";
+  EXPECT_EQ(set->collect_feedback(), CollectResult::kHolding);
+  EXPECT_EQ(set->feedback(0).position_counts, 0x55);
+  EXPECT_EQ(set->feedback(0).missed_cycles, 1u) << "its own cycle still missed it";
+  drives[0]->send_tpdo1 = true;
+  (void)set->send_commands(zero_torques);
+  next_period(clock.now() - 515us);
+  (void)run_cycle();
+  EXPECT_TRUE(set->feedback(0).fresh);
   EXPECT_EQ(set->feedback(0).position_counts, 0);
+  EXPECT_EQ(set->feedback(0).late_frames, 1u);
+}
+
+TEST_F(DriveSetTest, ADriveAlwaysLateFaultsAfterTheAllowedCyclesNamingLateness) {
+  drives[5]->send_tpdo1 = false;
+  for (int k = 0; k < 8; ++k) {
+    const auto start = clock.now();
+    set->begin_cycle();
+    const CollectResult r = set->collect_feedback();
+    // Its TPDO1 comes, but only after the deadline: the next cycle takes it as late.
+    can::CanFrame f;
+    f.id = 0x183;  // can1 node 3 = drive 5
+    f.dlc = 8;
+    f.data[0] = static_cast<std::uint8_t>(k);
+    buses[1]->push_rx(f);
+    (void)set->send_commands(zero_torques);
+    next_period(start);
+    if (k < 5) {
+      EXPECT_NE(r, CollectResult::kFault) << k;
+    }
+    if (k == 5) {
+      EXPECT_EQ(r, CollectResult::kFault);
+      bool named = false;
+      for (const DriveEvent& e : set->events().items()) {
+        if (e.kind == DriveEventKind::kFeedbackLost && e.drive == 5)
+          named = e.text.find("late") != std::string_view::npos;
+      }
+      EXPECT_TRUE(named) << "the fault says the feedback was late, not missing";
+    }
+  }
+  EXPECT_EQ(set->feedback(5).late_frames, 7u);
+  EXPECT_TRUE(set->feedback(5).feedback_lost);
+  EXPECT_EQ(set->feedback(5).position_counts, 6) << "the latest late values";
+}
+
+TEST_F(DriveSetTest, MeasuresWhenTheLastFeedbackOfEachBusArrived) {
+  (void)run_cycle();
+  for (std::size_t b = 0; b < 3; ++b) {
+    // The fake bus tells no arrival time: the host's clock when read, here the cycle start.
+    EXPECT_EQ(set->bus_timing(b).last_arrival, 0ns);
+    EXPECT_EQ(set->bus_timing(b).max_arrival, 0ns);
+    EXPECT_EQ(set->bus_timing(b).complete_cycles, 1u);
+  }
+  drives[0]->send_tpdo1 = false;
+  (void)run_cycle();
+  EXPECT_EQ(set->bus_timing(0).complete_cycles, 1u);
+  EXPECT_EQ(set->bus_timing(1).complete_cycles, 2u);
 }
 
 TEST_F(DriveSetTest, EmcyBootUpAndBusConditionsBecomeEvents) {
@@ -201,7 +286,16 @@ TEST_F(DriveSetTest, BusOffIsReportedAndNotWaitedOn) {
   EXPECT_FALSE(set->bus_fault());
 }
 
+TEST_F(DriveSetTest, DriveHeartbeatsAreNotWatchedWhenTheyAreOffInOperation) {
+  drives[5]->heartbeat_every_syncs = 0;
+  for (int i = 0; i < 60; ++i)
+    (void)run_cycle();
+  EXPECT_FALSE(set->feedback(5).heartbeat_lost) << "the feedback PDOs supervise the drive";
+}
+
 TEST_F(DriveSetTest, HeartbeatLossIsDetectedWithinThreePeriods) {
+  config.drive_heartbeats_in_operation = true;
+  build();
   for (int i = 0; i < 30; ++i) {
     (void)run_cycle();
     EXPECT_FALSE(has_event(DriveEventKind::kHeartbeatLost));
@@ -219,13 +313,31 @@ TEST_F(DriveSetTest, HeartbeatLossIsDetectedWithinThreePeriods) {
   EXPECT_TRUE(set->feedback(5).heartbeat_lost);
 }
 
-TEST_F(DriveSetTest, HostHeartbeatGoesOutOncePerPeriodOnEveryBus) {
+TEST_F(DriveSetTest, HostHeartbeatGoesOutOncePerPeriodOnEveryBusInCyclesWithoutTpdo2) {
   for (int i = 0; i < 100; ++i)
     (void)run_cycle();
   for (const auto& b : buses) {
     int n = 0;
-    for (const can::CanFrame& f : b->sent)
-      n += f.id == 0x77F ? 1 : 0;
+    std::uint8_t counter = 0;
+    int cycle = 0;
+    int previous_cycle = -1;
+    for (std::size_t k = 0; k < b->sent.size(); ++k) {
+      const can::CanFrame& f = b->sent[k];
+      if (f.id == 0x080) {
+        counter = f.data[0];
+        ++cycle;
+      }
+      if (f.id != 0x77F) continue;
+      ++n;
+      EXPECT_GE(counter, 4) << "SYNC counter 4 or 5: no TPDO2 in that cycle";
+      if (previous_cycle >= 0) {
+        EXPECT_EQ(cycle - previous_cycle, 10) << "every 10th cycle";
+      }
+      previous_cycle = cycle;
+      // After the feedback, before the commands of its cycle.
+      ASSERT_LT(k + 1, b->sent.size());
+      EXPECT_EQ(b->sent[k + 1].id & 0x780u, 0x200u);
+    }
     EXPECT_EQ(n, 10);
   }
 }
