@@ -7,10 +7,11 @@ add_executable(krhr_bench
   trajectory_bench.cpp
   kinematics_bench.cpp
   store_bench.cpp
+  station_sim_bench.cpp
 )
 target_link_libraries(krhr_bench PRIVATE benchmark::benchmark benchmark::benchmark_main
                                          krhr_build_flags krhr_kinematics)
-target_link_libraries(krhr_bench PRIVATE krhr_store krhr_controller)
+target_link_libraries(krhr_bench PRIVATE krhr_store krhr_controller krhr_station)
 target_include_directories(krhr_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(krhr_bench PRIVATE KRHR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

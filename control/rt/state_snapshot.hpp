@@ -36,6 +36,15 @@ struct TimingSnapshot {
   std::uint64_t cycles = 0;
 };
 
+// Feedback timing of one bus (times from the cycle start, when SYNC was queued).
+struct BusTimingSnapshot {
+  double feedback_deadline_us = 0;  // the bus plan's deadline for the last TPDO1
+  double last_feedback_us = -1;     // latest on-time TPDO1 arrival in the last 100 cycles; -1 none
+  double max_feedback_us = -1;      // latest on-time TPDO1 arrival since start; -1 none
+  double worst_cycle_us = 0;        // the bus plan's worst cycle
+  std::uint64_t late_frames = 0;    // TPDO1 after the deadline since start
+};
+
 struct StateSnapshot {
   double t_s = 0;
   std::uint64_t seq = 0;
@@ -79,8 +88,10 @@ struct StateSnapshot {
 
   TimingSnapshot timing;
   std::array<DriveSnapshot, 9> drives{};
-  std::array<double, 4> bus_load{};  // fraction of capacity, per bus
+  std::array<double, 4> bus_load{};  // fraction of capacity, per bus (simulated buses only)
   std::uint8_t bus_count = 0;
+  std::array<BusTimingSnapshot, 4> bus_timing{};  // per bus of the drive plan, real or simulated
+  std::uint8_t bus_timing_count = 0;
   std::uint64_t samples_dropped = 0;  // sample ring overflows
   std::uint64_t events_dropped = 0;
 };

@@ -22,12 +22,15 @@ std::vector<std::string> bus_names(const config::DrivesConfig& drives) {
 
 Station::Station(StationSettings settings) : settings_(std::move(settings)) {
   config::validate_drives_config(settings_.drives, "drives");
-  plan_ = canopen::compute_bus_plan(settings_.drives);
+  canopen::PlanAssumptions assumptions = canopen::plan_assumptions(settings_.drives);
+  if (settings_.can_interfaces.empty())
+    assumptions.drive_latency = settings_.sim_timing.drive_sync_latency;
+  plan_ = canopen::compute_bus_plan(settings_.drives, assumptions);
   canopen::check_bus_plan(plan_);
 
   if (settings_.can_interfaces.empty()) {
     sim_ = std::make_unique<sim::SimulatedRobot>(settings_.geometry, settings_.physics,
-                                                 settings_.drives);
+                                                 settings_.drives, settings_.sim_timing);
     for (can::CanBus* b : sim_->host_buses())
       buses_.push_back(b);
     clock_ = &sim_->clock();
@@ -50,22 +53,34 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
   if (!settings_.can_trace_path.empty()) {
     trace_ =
         std::make_unique<can::TraceRecorder>(settings_.can_trace_path, bus_names(settings_.drives));
-    can::TraceClock trace_clock = can::wall_clock_now;
     if (sim_ != nullptr) {
-      // Simulated frames carry simulated time, anchored at the wall clock of the start.
+      // The simulated wire, as candump on a real bus records it: every frame of every node at
+      // the simulated instant its transmission ended, anchored at the wall clock of the start.
       const auto origin = can::wall_clock_now();
-      sim::SimulatedRobot* sim = sim_.get();
-      trace_clock = [origin, sim] { return origin + sim->now(); };
-    }
-    for (std::size_t i = 0; i < buses_.size(); ++i) {
-      traced_.push_back(std::make_unique<can::TracingBus>(
-          *buses_[i], *trace_, settings_.drives.buses[i].name, trace_clock));
-      buses_[i] = traced_.back().get();
+      const auto virtual_buses = sim_->virtual_buses();
+      for (std::size_t i = 0; i < virtual_buses.size(); ++i) {
+        can::TraceRecorder* recorder = trace_.get();
+        const std::size_t index = recorder->add_bus(settings_.drives.buses[i].name);
+        virtual_buses[i]->set_monitor([recorder, index, origin](const can::CanFrame& f,
+                                                                std::chrono::nanoseconds end,
+                                                                bool from_port) {
+          (void)recorder->record(index,
+                                 from_port ? can::TraceDirection::kTx : can::TraceDirection::kRx, f,
+                                 origin + end);
+        });
+      }
+    } else {
+      for (std::size_t i = 0; i < buses_.size(); ++i) {
+        traced_.push_back(
+            std::make_unique<can::TracingBus>(*buses_[i], *trace_, settings_.drives.buses[i].name));
+        buses_[i] = traced_.back().get();
+      }
     }
   }
 
   report_ = canopen::bring_up(buses_, settings_.drives, *clock_);
-  drives_ = std::make_unique<canopen::DriveSet>(buses_, settings_.drives, *clock_);
+  drives_ = std::make_unique<canopen::DriveSet>(buses_, settings_.drives, *clock_,
+                                                canopen::cycle_schedule(plan_));
   if (sim_ != nullptr) {
     // A stalled host pauses the simulated robot with it (lockstep): missed periods are counted
     // and shown, but they endanger nothing, so they do not fault.
@@ -75,7 +90,7 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
   channels_ = std::make_unique<StationChannels>(settings_.sample_ring_capacity);
   task_ = std::make_unique<StationTask>(
       *controller_, *drives_, sim_.get(), *channels_,
-      settings_.drives.position_reference == config::PositionReference::kParkingPose);
+      settings_.drives.position_reference == config::PositionReference::kParkingPose, &plan_);
   const controller::Mode start =
       settings_.start_mode.value_or(sim_ ? controller::Mode::kHold : controller::Mode::kDisabled);
   if (start != controller::Mode::kDisabled) {

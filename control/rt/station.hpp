@@ -29,6 +29,7 @@ struct StationSettings {
   kin::Geometry geometry;
   config::DrivesConfig drives;
   sim::RobotDynamicsParams physics;
+  sim::SimBusTiming sim_timing;  // the simulated drives' SYNC latency (`sim` section)
   controller::ControllerConfig controller;
   std::vector<std::string> can_interfaces;  // empty: simulation
   std::string can_trace_path;               // empty: no trace
@@ -46,8 +47,10 @@ struct StationSettings {
 // time, deterministic) or run on its own real-time thread.
 class Station {
  public:
-  // Builds and brings up the drives. Throws (naming what failed) when the bus plan is refused,
-  // an interface cannot be opened or a drive does not come up.
+  // Builds and brings up the drives. Throws (naming what failed) when the bus plan is refused
+  // (canopen::BusPlanRefused: its worst cycle is above 90 % of the period), an interface
+  // cannot be opened or a drive does not come up. With simulated drives the plan takes their
+  // SYNC latency (sim_timing) as the drive latency.
   explicit Station(StationSettings settings);
   ~Station();
   Station(const Station&) = delete;

@@ -27,13 +27,21 @@ class StationTask::Sink final : public controller::EventSink {
 
 StationTask::StationTask(controller::Controller& controller, canopen::DriveSet& drives,
                          sim::SimulatedRobot* sim, StationChannels& channels,
-                         bool reference_at_parking)
+                         bool reference_at_parking, const canopen::BusPlan* plan)
     : controller_(controller),
       drives_(drives),
       sim_(sim),
       channels_(channels),
       reference_at_parking_(reference_at_parking) {
-  if (sim_ != nullptr) sim_origin_ = sim_->now();
+  // Cycles start on the simulation's physics steps, so each step is one period of the loop.
+  if (sim_ != nullptr) {
+    const auto step = sim_->step();
+    sim_origin_ = (sim_->now() + step - std::chrono::nanoseconds(1)) / step * step;
+  }
+  for (std::size_t b = 0; plan != nullptr && b < plan->buses.size() && b < 4; ++b)
+    worst_cycle_us_[b] = plan->buses[b].worst_cycle_us;
+  window_feedback_us_.fill(-1);
+  last_window_feedback_us_.fill(-1);
 }
 
 void StationTask::emit(const Event& e) noexcept {
@@ -187,6 +195,17 @@ void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
   }
   s.bus_load = bus_load_;
   s.bus_count = static_cast<std::uint8_t>(sim_ != nullptr ? sim_->virtual_buses().size() : 0);
+  s.bus_timing_count = static_cast<std::uint8_t>(std::min<std::size_t>(drives_.bus_count(), 4));
+  for (std::size_t b = 0; b < s.bus_timing_count; ++b) {
+    const canopen::BusFeedbackTiming& t = drives_.bus_timing(b);
+    BusTimingSnapshot& out = s.bus_timing[b];
+    out.feedback_deadline_us = 1e-3 * static_cast<double>(t.deadline.count());
+    out.last_feedback_us = last_window_feedback_us_[b];
+    out.max_feedback_us =
+        t.max_arrival.count() < 0 ? -1.0 : 1e-3 * static_cast<double>(t.max_arrival.count());
+    out.worst_cycle_us = worst_cycle_us_[b];
+    out.late_frames = t.late_frames;
+  }
   s.samples_dropped = channels_.samples.dropped();
   s.events_dropped = channels_.events_for_store.dropped() + channels_.events_for_server.dropped();
   channels_.state.store(s);
@@ -220,8 +239,7 @@ void StationTask::cycle(const CycleInfo& info) noexcept {
   if (sim_ != nullptr) {
     // Lockstep: the simulated world lives through executed cycles only, so a stall of the host
     // (a skipped period) pauses it instead of making it jump.
-    sim_->advance_to(sim_origin_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                                       static_cast<double>(cycles_) * info.period_s * 1e9 + 0.5)));
+    sim_->advance_to(sim_origin_ + sim_->step() * static_cast<std::int64_t>(cycles_));
   }
   collect(info, feedback_);
   forward_drive_events(t_s);
@@ -231,12 +249,22 @@ void StationTask::cycle(const CycleInfo& info) noexcept {
   apply_drive_request(output_.drives);
   (void)drives_.send_commands(
       std::span<const double>(output_.torque_Nm.data(), static_cast<std::size_t>(9)));
-  if (sim_ != nullptr && info.seq % 100 == 99) {
-    const auto window =
-        std::chrono::nanoseconds(static_cast<std::int64_t>(100 * info.period_s * 1e9));
-    auto buses = sim_->virtual_buses();
-    for (std::size_t b = 0; b < buses.size() && b < bus_load_.size(); ++b) {
-      bus_load_[b] = buses[b]->take_load(window);
+  for (std::size_t b = 0; b < drives_.bus_count() && b < window_feedback_us_.size(); ++b) {
+    const auto arrival = drives_.bus_timing(b).last_arrival;
+    if (arrival.count() >= 0)
+      window_feedback_us_[b] =
+          std::max(window_feedback_us_[b], 1e-3 * static_cast<double>(arrival.count()));
+  }
+  if (info.seq % 100 == 99) {
+    last_window_feedback_us_ = window_feedback_us_;
+    window_feedback_us_.fill(-1);
+    if (sim_ != nullptr) {
+      const auto window =
+          std::chrono::nanoseconds(static_cast<std::int64_t>(100 * info.period_s * 1e9));
+      auto buses = sim_->virtual_buses();
+      for (std::size_t b = 0; b < buses.size() && b < bus_load_.size(); ++b) {
+        bus_load_[b] = buses[b]->take_load(window);
+      }
     }
   }
   publish(info, t_s);

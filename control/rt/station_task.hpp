@@ -13,14 +13,17 @@ namespace krhr::rt {
 
 // One control period of the station, on the control thread:
 //   (simulation: advance the simulated robot to this cycle's instant)
-//   SYNC -> feedback (bounded wait) -> commands -> controller -> torques -> publish.
+//   SYNC -> feedback (until the bus plan's deadline at most) -> commands -> controller ->
+//   torques -> publish.
 // Allocation-free; talks to other threads only through StationChannels.
 class StationTask final : public CycleTask {
  public:
   // `sim` is null with real drives. `reference_at_parking` makes the task reference the joint
   // encoders at the parking pose as soon as every drive has reported a position.
+  // `plan` (optional) gives the worst cycle per bus to publish.
   StationTask(controller::Controller& controller, canopen::DriveSet& drives,
-              sim::SimulatedRobot* sim, StationChannels& channels, bool reference_at_parking);
+              sim::SimulatedRobot* sim, StationChannels& channels, bool reference_at_parking,
+              const canopen::BusPlan* plan = nullptr);
 
   void cycle(const CycleInfo& info) noexcept override;
 
@@ -47,6 +50,9 @@ class StationTask final : public CycleTask {
   std::chrono::nanoseconds sim_origin_{0};
   std::chrono::nanoseconds origin_{0};
   std::array<double, 4> bus_load_{};
+  std::array<double, 4> worst_cycle_us_{};
+  std::array<double, 4> window_feedback_us_{};  // latest arrival in the current window
+  std::array<double, 4> last_window_feedback_us_{};
   std::uint64_t cycles_ = 0;
 };
 

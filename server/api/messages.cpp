@@ -97,6 +97,20 @@ json bus_load_json(const rt::StateSnapshot& s) {
   return out;
 }
 
+json bus_timing_json(const rt::StateSnapshot& s) {
+  json out = json::array();
+  const auto or_null = [](double us) { return us < 0 ? json(nullptr) : json(us); };
+  for (std::size_t b = 0; b < s.bus_timing_count && b < s.bus_timing.size(); ++b) {
+    const rt::BusTimingSnapshot& t = s.bus_timing[b];
+    out.push_back({{"worst_cycle_us", t.worst_cycle_us},
+                   {"feedback_deadline_us", t.feedback_deadline_us},
+                   {"last_feedback_us", or_null(t.last_feedback_us)},
+                   {"max_feedback_us", or_null(t.max_feedback_us)},
+                   {"late_frames", t.late_frames}});
+  }
+  return out;
+}
+
 json bodies_json(const rt::StateSnapshot& s) {
   json legs = json::array();
   json platform_joints = json::array();

@@ -29,6 +29,9 @@ inline constexpr int kProtocolVersion = 1;
 [[nodiscard]] nlohmann::json drives_json(const rt::StateSnapshot& s);
 [[nodiscard]] nlohmann::json fault_json(const rt::StateSnapshot& s);  // {code, text}
 [[nodiscard]] nlohmann::json bus_load_json(const rt::StateSnapshot& s);
+// Per bus of the drive plan: the plan's worst cycle and feedback deadline, the measured
+// arrival of the last feedback PDO (us from the cycle start) and the late frames.
+[[nodiscard]] nlohmann::json bus_timing_json(const rt::StateSnapshot& s);
 // {legs: [3 x {O, E, F, G, r}], platform_joints: [3 x [3]]}: every point needed to draw the robot.
 [[nodiscard]] nlohmann::json bodies_json(const rt::StateSnapshot& s);
 // {state: idle|running|to_start|pausing|paused|stopping|finished, to_start, waypoint, progress,

@@ -65,6 +65,23 @@ std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c)
   for (std::size_t b = 0; b < s.bus_count && b < s.bus_load.size(); ++b) {
     w.sample("krhr_bus_load_ratio", "bus=\"" + std::to_string(b) + "\"", s.bus_load[b]);
   }
+  const auto each_bus = [&](const char* name, const char* type, const char* help, auto value) {
+    w.header(name, type, help);
+    for (std::size_t b = 0; b < s.bus_timing_count && b < s.bus_timing.size(); ++b) {
+      const double v = value(s.bus_timing[b]);
+      if (v >= 0) w.sample(name, "bus=\"" + std::to_string(b) + "\"", v);
+    }
+  };
+  each_bus("krhr_bus_worst_cycle_us", "gauge", "Worst cycle of the bus plan, microseconds.",
+           [](const rt::BusTimingSnapshot& t) { return t.worst_cycle_us; });
+  each_bus("krhr_bus_feedback_deadline_us", "gauge",
+           "Feedback deadline from the bus plan, microseconds after the cycle start.",
+           [](const rt::BusTimingSnapshot& t) { return t.feedback_deadline_us; });
+  each_bus("krhr_bus_feedback_arrival_us", "gauge",
+           "Latest arrival of the last feedback PDO in the last 100 cycles, microseconds.",
+           [](const rt::BusTimingSnapshot& t) { return t.last_feedback_us; });
+  each_bus("krhr_bus_late_frames_total", "counter", "Feedback PDOs after the deadline.",
+           [](const rt::BusTimingSnapshot& t) { return static_cast<double>(t.late_frames); });
   w.header("krhr_mode", "gauge", "1 for the current controller mode.");
   for (const controller::Mode m : controller::kAllModes) {
     w.sample("krhr_mode", "mode=\"" + std::string(controller::to_string(m)) + "\"",

@@ -22,6 +22,7 @@ void get_status(ApiBackend& backend, const HttpRequest& req, Reply reply) {
                {"timing", timing_json(s.timing)},
                {"drives", drives_json(s)},
                {"bus_load", bus_load_json(s)},
+               {"bus_timing", bus_timing_json(s)},
                {"simulated", backend.simulated()},
                {"clients", backend.clients_json()},
                {"version", KRHR_VERSION}};

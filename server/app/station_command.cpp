@@ -50,6 +50,7 @@ rt::StationSettings settings_from(const StationOptions& o, const std::string& co
   s.geometry = robot.geometry;
   s.drives = config::parse_drives_config(robot.raw, config_path);
   s.physics = config::sim_params_from_document(robot.raw, config_path);
+  s.sim_timing = config::sim_timing_from_document(robot.raw, config_path);
   s.controller = config::controller_config_from_document(robot.raw, config_path);
   s.can_interfaces = o.can_buses;
   s.can_trace_path = o.can_trace_path;

@@ -369,13 +369,22 @@ TEST(StationServer, ServesStatusParamsAndMetricsOverRest) {
   for (const char* key : {"mode", "fault", "pose", "timing", "drives", "clients", "simulated"}) {
     EXPECT_TRUE(s.contains(key)) << key;
   }
+  ASSERT_EQ(s["bus_timing"].size(), 3U);
+  for (const json& b : s["bus_timing"]) {
+    EXPECT_EQ(b["feedback_deadline_us"], 515.0) << b.dump();  // the default bus plan's
+    EXPECT_EQ(b["worst_cycle_us"], 892.0) << b.dump();
+    EXPECT_EQ(b["late_frames"], 0) << b.dump();
+    EXPECT_TRUE(b.contains("last_feedback_us") && b.contains("max_feedback_us")) << b.dump();
+  }
   EXPECT_EQ(status.headers.at("Content-Type"), "application/json");
   const auto metrics = http_request(live.port(), http::verb::get, "/metrics");
   EXPECT_EQ(metrics.status, 200);
   for (const char* name :
        {"krhr_loop_latency_p99_us", "krhr_loop_compute_mean_us", "krhr_loop_overruns_total",
         "krhr_bus_load_ratio{bus=\"0\"}", "krhr_telemetry_clients", "krhr_telemetry_dropped_total",
-        "krhr_commands_total", "krhr_command_errors_total"}) {
+        "krhr_commands_total", "krhr_command_errors_total",
+        "krhr_bus_feedback_deadline_us{bus=\"2\"} 515", "krhr_bus_worst_cycle_us{bus=\"0\"} 892",
+        "krhr_bus_late_frames_total{bus=\"1\"} 0"}) {
     EXPECT_NE(metrics.body.find(name), std::string::npos) << name << " in\n" << metrics.body;
   }
   EXPECT_EQ(http_request(live.port(), http::verb::post, "/api/status").status, 405);
