@@ -359,6 +359,7 @@ PlanAssumptions plan_assumptions(const config::DrivesConfig& c) {
   a.feedback_margin = std::chrono::microseconds(c.feedback_margin_us);
   a.emcy_per_cycle = c.plan_emcy_per_cycle;
   a.drive_heartbeats = c.drive_heartbeats_in_operation;
+  a.tunnel_delay = std::chrono::microseconds(c.tunnel_delay_us);
   return a;
 }
 
@@ -385,8 +386,9 @@ CycleSchedule cycle_schedule(const BusPlan& plan) {
   s.host_heartbeat_slots = plan.host_heartbeat_slots;
   s.drive_heartbeats = plan.assumptions.drive_heartbeats;
   for (const BusSchedule& b : plan.buses) {
-    s.feedback_deadline.push_back(std::chrono::nanoseconds(
-        static_cast<std::int64_t>(std::ceil(b.feedback_deadline_us * 1e3))));
+    s.feedback_deadline.push_back(std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                      std::ceil(b.feedback_deadline_us * 1e3))) +
+                                  plan.assumptions.tunnel_delay);
   }
   return s;
 }
@@ -431,6 +433,13 @@ std::string format_bus_plan(const BusPlan& plan) {
       us(a.drive_latency), us(a.compute_window), us(a.feedback_margin), a.emcy_per_cycle,
       bool_text(a.drive_heartbeats || !a.stagger, "in operation (unphased)", "off in operation"));
   out << line;
+  if (a.tunnel_delay.count() > 0) {
+    std::snprintf(line, sizeof line,
+                  "  tunnel between host and bus: the host waits %.0f us longer for feedback "
+                  "(its deadlines below are on the wire)\n",
+                  us(a.tunnel_delay));
+    out << line;
+  }
   std::snprintf(line, sizeof line, "%-10s %9s %6s %12s %8s %14s %10s\n", "bus", "bitrate", "drives",
                 "worst cycle", "of T", "feedback by", "mean load");
   out << line;
@@ -475,6 +484,17 @@ std::string format_bus_plan(const BusPlan& plan) {
 
 void check_bus_plan(const BusPlan& plan) {
   for (const BusSchedule& b : plan.buses) {
+    const double tunnel_us = us(plan.assumptions.tunnel_delay);
+    if (tunnel_us > 0 && !(b.feedback_deadline_us + tunnel_us < plan.period_us)) {
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "bus %s: the feedback deadline %.1f us plus the tunnel delay %.0f us is not "
+                    "within the %.1f us period; what fits: a tunnel delay below %.0f us, or a "
+                    "lower rate",
+                    b.name.c_str(), b.feedback_deadline_us, tunnel_us, plan.period_us,
+                    std::floor(plan.period_us - b.feedback_deadline_us));
+      throw BusPlanRefused(text);
+    }
     const double share = b.worst_cycle_us / plan.period_us;
     if (share <= kMaxBusLoad) continue;
     std::ostringstream msg;

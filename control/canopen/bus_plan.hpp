@@ -46,6 +46,9 @@ struct PlanAssumptions {
   int emcy_per_cycle = 0;
   bool drive_heartbeats = false;
   bool stagger = true;  // false: every TPDO2 on the same SYNC, heartbeats anywhere (the old plan)
+  // Round trip of a tunnel between host and wire (tunnel_delay_us): moves the host's feedback
+  // deadline, not the frames on the wire.
+  std::chrono::nanoseconds tunnel_delay{0};
 };
 // From the `drives` section (sync_response_us, compute_window_us, ...).
 [[nodiscard]] PlanAssumptions plan_assumptions(const config::DrivesConfig& config);
@@ -129,9 +132,10 @@ struct BusPlan {
 // What the cycle (DriveSet) takes from the plan.
 struct CycleSchedule {
   std::uint8_t sync_overflow = 0;  // SYNC counter 1..overflow; 0: SYNC without counter
-  std::vector<std::chrono::nanoseconds> feedback_deadline;  // per bus, from the SYNC's queueing
-  std::vector<bool> host_heartbeat_slots;                   // by cycle index modulo their count
-  bool drive_heartbeats = false;  // the drives keep producing heartbeats while cycling
+  // Per bus, from the SYNC's queueing: the plan's deadline plus the tunnel delay.
+  std::vector<std::chrono::nanoseconds> feedback_deadline;
+  std::vector<bool> host_heartbeat_slots;  // by cycle index modulo their count
+  bool drive_heartbeats = false;           // the drives keep producing heartbeats while cycling
 };
 [[nodiscard]] CycleSchedule cycle_schedule(const BusPlan& plan);
 
@@ -150,7 +154,8 @@ class BusPlanRefused : public std::runtime_error {
 
 // Throws BusPlanRefused for the first bus whose worst cycle exceeds kMaxBusLoad of the period,
 // naming the bus, its worst cycle and what would fit (a lower rate, fewer drives per bus, a
-// shorter compute window).
+// shorter compute window), or whose feedback deadline with the tunnel delay is not within the
+// period (naming the longest tunnel delay that is).
 void check_bus_plan(const BusPlan& plan);
 
 }  // namespace krhr::canopen

@@ -229,6 +229,7 @@ DrivesConfig parse_drives_config(const json& document, std::string_view source) 
   r.integer("feedback_margin_us", c.feedback_margin_us, 0, 100'000);
   r.integer("plan_emcy_per_cycle", c.plan_emcy_per_cycle, 0, 32);
   r.boolean("drive_heartbeats_in_operation", c.drive_heartbeats_in_operation);
+  r.integer("tunnel_delay_us", c.tunnel_delay_us, 0, 100'000);
   r.integer("sdo_timeout_ms", c.sdo_timeout_ms, 1, 10'000);
   r.integer("boot_timeout_ms", c.boot_timeout_ms, 1, 60'000);
   r.integer("abort_connection_option", c.abort_connection_option, 0, 3);

@@ -45,6 +45,10 @@ struct DrivesConfig {
   // releases; the feedback PDO of every cycle supervises the drives instead (bring-up still
   // uses heartbeats, and the drives keep watching the host's).
   bool drive_heartbeats_in_operation = false;
+  // A tunnel between the host and the wire (cannelloni over UDP): the round trip it adds to
+  // the feedback, SYNC out and TPDO back. Added to every bus's feedback deadline; the plan of
+  // the wire is unchanged. 0 for SocketCAN and the simulation.
+  int tunnel_delay_us = 0;
   int sdo_timeout_ms = 200;
   int boot_timeout_ms = 2000;                // NMT reset -> boot-up of every node
   std::int16_t abort_connection_option = 3;  // 0x6007: host heartbeat lost -> quick stop

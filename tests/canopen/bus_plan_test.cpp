@@ -159,6 +159,27 @@ TEST(BusPlan, CycleScheduleCarriesTheDeadlinesAndHeartbeatSlots) {
   EXPECT_FALSE(s.drive_heartbeats);
 }
 
+TEST(BusPlan, ATunnelDelayMovesTheHostsDeadlineNotTheWire) {
+  config::DrivesConfig c;
+  c.tunnel_delay_us = 300;
+  const BusPlan plan = compute_bus_plan(c);
+  const BusPlan direct = compute_bus_plan(config::DrivesConfig{});
+  EXPECT_DOUBLE_EQ(plan.buses[0].worst_cycle_us, direct.buses[0].worst_cycle_us);
+  EXPECT_DOUBLE_EQ(plan.buses[0].feedback_deadline_us, 515.0);
+  EXPECT_EQ(cycle_schedule(plan).feedback_deadline[0], 815us);
+  EXPECT_NO_THROW(check_bus_plan(plan));
+  EXPECT_NE(format_bus_plan(plan).find("waits 300 us longer"), std::string::npos);
+
+  c.tunnel_delay_us = 485;  // 515 + 485 = 1000: still waiting when the next SYNC is due
+  try {
+    check_bus_plan(compute_bus_plan(c));
+    FAIL() << "accepted";
+  } catch (const BusPlanRefused& e) {
+    EXPECT_NE(std::string(e.what()).find("a tunnel delay below 485 us"), std::string::npos)
+        << e.what();
+  }
+}
+
 // --- an independent check: every cycle of one bus, simulated frame by frame ---------------
 //
 // A small discrete-event model of the bus written for this test: frames with their

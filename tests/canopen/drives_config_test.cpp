@@ -43,6 +43,7 @@ TEST(DrivesConfig, AFileWithoutDrivesGivesTheHardwarePlan) {
   EXPECT_EQ(c.feedback_margin_us, 20);
   EXPECT_EQ(c.plan_emcy_per_cycle, 0);
   EXPECT_FALSE(c.drive_heartbeats_in_operation);
+  EXPECT_EQ(c.tunnel_delay_us, 0);
   ASSERT_EQ(c.parking_pose_rad.size(), 9u);
   EXPECT_DOUBLE_EQ(c.parking_pose_rad[0], -0.13909594);  // GEOMETRY.md section 7
   EXPECT_DOUBLE_EQ(c.parking_pose_rad[4], 1.22193054);
@@ -56,6 +57,7 @@ TEST(DrivesConfig, ReadsEveryKey) {
       "host_node_id": 100, "rated_torque_mNm": 600, "counts_per_turn": 4096,
       "sync_response_us": 150, "compute_window_us": 60, "feedback_margin_us": 5,
       "plan_emcy_per_cycle": 1, "drive_heartbeats_in_operation": true,
+      "tunnel_delay_us": 250,
       "sdo_timeout_ms": 50, "boot_timeout_ms": 500,
       "abort_connection_option": 1, "quick_stop_option": 6,
       "position_reference": "parking_pose", "parking_pose_rad": [0.1, -0.2]}})");
@@ -77,6 +79,7 @@ TEST(DrivesConfig, ReadsEveryKey) {
   EXPECT_EQ(c.feedback_margin_us, 5);
   EXPECT_EQ(c.plan_emcy_per_cycle, 1);
   EXPECT_TRUE(c.drive_heartbeats_in_operation);
+  EXPECT_EQ(c.tunnel_delay_us, 250);
   EXPECT_EQ(c.sdo_timeout_ms, 50);
   EXPECT_EQ(c.boot_timeout_ms, 500);
   EXPECT_EQ(c.abort_connection_option, 1);
