@@ -49,17 +49,26 @@ class SimulatedRobot {
   // Host-side buses (in the order of the drive plan).
   [[nodiscard]] std::span<can::CanBus* const> host_buses() noexcept { return host_ptrs_; }
   [[nodiscard]] std::span<can::VirtualBus* const> virtual_buses() noexcept { return bus_ptrs_; }
+  [[nodiscard]] std::span<const can::VirtualBus* const> virtual_buses() const noexcept {
+    return {bus_ptrs_.data(), bus_ptrs_.size()};
+  }
   // Simulated time, for the host's CANopen layer.
   [[nodiscard]] canopen::Clock& clock() noexcept;
   [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return now_; }
 
-  // Runs everything up to `t`, including what is due at `t` itself (no-op for a past `t`).
-  // Allocation-free.
+  // Runs everything up to `t`, including what is due at `t` itself (no-op for a past `t`):
+  // the buses event by event, the drives' timers, and the mechanics in whole steps of one
+  // control period. Allocation-free.
   void advance_to(std::chrono::nanoseconds t) noexcept;
   // The next instant anything happens: a bus event or the next physics step.
   [[nodiscard]] std::chrono::nanoseconds next_event_time() const noexcept;
   // The physics step (one control period of the drive plan); steps fall on its multiples.
   [[nodiscard]] std::chrono::nanoseconds step() const noexcept { return max_step_; }
+  // The two halves of advance_to(), for a server paced by an outside master (DriveServer):
+  // the buses and the drives' timers up to `t` without mechanics, and one control period of
+  // mechanics.
+  void advance_timers_to(std::chrono::nanoseconds t) noexcept;
+  void step_mechanics() noexcept;
 
   void set_hand(const HandInput& hand) noexcept { hand_ = hand; }
   [[nodiscard]] const HandInput& hand() const noexcept { return hand_; }
@@ -68,6 +77,7 @@ class SimulatedRobot {
 
   [[nodiscard]] const RobotDynamics& dynamics() const noexcept { return dynamics_; }
   [[nodiscard]] SimDrive& drive(std::size_t joint) noexcept { return *drives_[joint]; }
+  [[nodiscard]] const SimDrive& drive(std::size_t joint) const noexcept { return *drives_[joint]; }
   [[nodiscard]] std::size_t drive_count() const noexcept { return drives_.size(); }
   [[nodiscard]] bool physics_live() const noexcept { return live_; }
   [[nodiscard]] DynamicsStatus physics_status() const noexcept { return status_; }
@@ -86,7 +96,7 @@ class SimulatedRobot {
   std::vector<std::unique_ptr<SimDrive>> drives_;
   std::unique_ptr<SimClock> clock_;
   std::chrono::nanoseconds now_{0};
-  std::chrono::nanoseconds physics_time_{0};  // a multiple of max_step_
+  std::chrono::nanoseconds physics_time_{0};  // the mechanics are integrated up to here
   std::chrono::nanoseconds max_step_{std::chrono::milliseconds(1)};
   HandInput hand_;
   HandWrench last_hand_;
