@@ -8,6 +8,7 @@
 #include <set>
 #include <utility>
 
+#include "control/canopen/bus_plan.hpp"
 #include "control/canopen/cob_id.hpp"
 #include "control/canopen/emcy.hpp"
 #include "control/canopen/nmt.hpp"
@@ -76,6 +77,17 @@ std::set<NodeKey> wait_for_nodes(std::span<can::CanBus* const> buses,
       },
       [&] { return expected.empty(); });
   return expected;
+}
+
+// Position of the SDO's node in its bus's list (the TPDO2 stagger follows it).
+std::size_t index_on_bus(const SdoClient& sdo, const config::DrivesConfig& c) {
+  for (const auto& bus : c.buses) {
+    if (bus.name != sdo.bus().name()) continue;
+    for (std::size_t i = 0; i < bus.nodes.size(); ++i) {
+      if (bus.nodes[i] == sdo.node_id()) return i;
+    }
+  }
+  return 0;
 }
 
 void check_buses(std::span<can::CanBus* const> buses, const config::DrivesConfig& config) {
@@ -210,7 +222,8 @@ std::string configure_drive(SdoClient& sdo, const config::DrivesConfig& c) {
   const std::uint8_t node = sdo.node_id();
   configure_pdo(sdo, rpdo1_config(node));
   configure_pdo(sdo, tpdo1_config(node));
-  configure_pdo(sdo, tpdo2_config(node, static_cast<std::uint8_t>(c.tpdo2_every)));
+  const std::uint8_t sync_start = tpdo2_sync_start(c, index_on_bus(sdo, c));
+  configure_pdo(sdo, tpdo2_config(node, static_cast<std::uint8_t>(c.tpdo2_every), sync_start));
 
   write_verified<std::int8_t>(sdo, od::kModesOfOperation, 0, od::kModeCyclicSynchronousTorque,
                               "mode of operation: cyclic synchronous torque");
@@ -231,10 +244,12 @@ std::string configure_drive(SdoClient& sdo, const config::DrivesConfig& c) {
   char line[320];
   std::snprintf(line, sizeof line,
                 "%s: configured: RPDO1 cw+torque, TPDO1 pos+vel every SYNC, TPDO2 sw+torque every "
-                "%d SYNC, 0x60C2 = %u x 10^%d s, 0x6076 = %llu %s, mode 10 confirmed by 0x6061, "
-                "heartbeat %d ms, host %u watched at %u ms, 0x6007 = %d, 0x605A = %d",
-                node_name(sdo.bus(), node).c_str(), c.tpdo2_every, unsigned{ip.value},
-                int{ip.exponent}, static_cast<unsigned long long>(c.rated_torque_counts()),
+                "%d SYNC from SYNC counter %u, 0x60C2 = %u x 10^%d s, 0x6076 = %llu %s, mode 10 "
+                "confirmed by 0x6061, heartbeat %d ms, host %u watched at %u ms, 0x6007 = %d, "
+                "0x605A = %d",
+                node_name(sdo.bus(), node).c_str(), c.tpdo2_every, unsigned{sync_start},
+                unsigned{ip.value}, int{ip.exponent},
+                static_cast<unsigned long long>(c.rated_torque_counts()),
                 std::string(config::to_string(c.rated_torque_unit)).c_str(), c.heartbeat_ms,
                 unsigned{c.host_node_id}, consumer_ms, int{c.abort_connection_option},
                 int{c.quick_stop_option});
@@ -339,6 +354,27 @@ BringUpReport run_bring_up(std::span<can::CanBus* const> buses, const config::Dr
   } else if (!to_start.empty()) {
     report.lines.push_back(to_start.size() == report.nodes.size() ? "every node operational"
                                                                   : "configured nodes operational");
+  }
+  if (!config.drive_heartbeats_in_operation) {
+    // Their timers cannot be phased against SYNC (bus_plan.hpp); the cycle's feedback PDO
+    // supervises the drives from now on, and they keep watching the host's heartbeat.
+    std::size_t off = 0;
+    for (NodeBringUp& n : report.nodes) {
+      if (!n.operational) continue;
+      SdoClient sdo(*buses[n.bus], n.node, clock, timeout);
+      try {
+        write_verified<std::uint16_t>(sdo, od::kProducerHeartbeatTime, 0, 0,
+                                      "producer heartbeat off for cyclic operation");
+        ++off;
+      } catch (const std::exception& e) {
+        if (!keep_going) throw;
+        n.operational = false;
+        n.error = e.what();
+        report.lines.push_back(e.what());
+      }
+    }
+    if (off != 0)
+      report.lines.push_back("drive heartbeats off for cyclic operation (feedback PDOs supervise)");
   }
   return report;
 }

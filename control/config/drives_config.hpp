@@ -45,7 +45,20 @@ struct DrivesConfig {
       513;  // the motor's rated torque, the per-mille base (EC 90 flat)
   TorqueUnit rated_torque_unit = TorqueUnit::kMilliNm;  // how 0x6076 counts
   std::int32_t counts_per_turn = 16384;                 // quadrature included
-  double feedback_wait_fraction = 0.4;  // wait for TPDOs at most this part of the period
+  // The bus plan (bus_plan.hpp) and the feedback deadline it derives:
+  int sync_response_us = 40;    // worst time from a SYNC's end to the drives' TPDOs being queued
+  int compute_window_us = 100;  // host: feedback complete -> command PDOs queued
+  int feedback_margin_us = 20;  // deadline = worst-case arrival of the last feedback PDO + this
+  int plan_emcy_per_cycle = 0;  // EMCY frames per bus the plan fits into every cycle
+  // Drives produce heartbeats during cyclic operation. Off by default: the drives' heartbeat
+  // timers cannot be phased against SYNC, and one heartbeat can block each of the cycle's
+  // releases; the feedback PDO of every cycle supervises the drives instead (bring-up still
+  // uses heartbeats, and the drives keep watching the host's).
+  bool drive_heartbeats_in_operation = false;
+  // A tunnel between the host and the wire (cannelloni over UDP): the round trip it adds to
+  // the feedback, SYNC out and TPDO back. Added to every bus's feedback deadline; the plan of
+  // the wire is unchanged. 0 for SocketCAN and the simulation.
+  int tunnel_delay_us = 0;
   int sdo_timeout_ms = 200;
   int boot_timeout_ms = 2000;                // NMT reset -> boot-up of every node
   int mode_timeout_ms = 500;                 // 0x6060 written -> 0x6061 must show it

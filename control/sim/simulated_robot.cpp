@@ -29,12 +29,15 @@ class SimulatedRobot::HostPort final : public can::CanBus {
   std::string_view name() const noexcept override { return inner_.name(); }
   can::SendResult send(const can::CanFrame& frame) noexcept override { return inner_.send(frame); }
   bool receive(can::CanFrame& frame) noexcept override { return inner_.receive(frame); }
+  bool receive_timed(can::CanFrame& frame, std::chrono::nanoseconds& arrival) noexcept override {
+    return inner_.receive_timed(frame, arrival);
+  }
+  // Time passes event by event, so the wait ends exactly when a frame arrives.
   bool wait_readable(std::chrono::nanoseconds timeout) noexcept override {
     if (inner_.wait_readable(std::chrono::nanoseconds(0))) return true;
-    // Let time pass in steps so that frames produced meanwhile end the wait early.
     const auto end = robot_.now() + timeout;
     while (robot_.now() < end) {
-      robot_.advance_to(std::min(end, robot_.now() + std::chrono::nanoseconds(100'000)));
+      robot_.advance_to(std::min(end, robot_.next_event_time()));
       if (inner_.wait_readable(std::chrono::nanoseconds(0))) return true;
     }
     return false;
@@ -59,7 +62,7 @@ class SimulatedRobot::SimClock final : public canopen::Clock {
 };
 
 SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamicsParams& physics,
-                               const config::DrivesConfig& drives)
+                               const config::DrivesConfig& drives, const SimBusTiming& timing)
     : geometry_(geometry), dynamics_(geometry, physics), clock_(std::make_unique<SimClock>(*this)) {
   if (drives.drive_count() != 9) {
     throw std::invalid_argument("the simulated robot has 9 joints, the drive plan lists " +
@@ -92,6 +95,7 @@ SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamic
       dc.counts_per_turn = drives.counts_per_turn;
       dc.power_up_position_rad = parking_[static_cast<int>(joint)];
       dc.noise_seed = seed++;
+      dc.sync_response_latency = timing.drive_sync_latency;
       drives_.push_back(std::make_unique<SimDrive>(dc));
       drives_.back()->connect(bus);
       drives_.back()->set_motor_state(parking_[static_cast<int>(joint)], 0.0);
@@ -146,6 +150,13 @@ void SimulatedRobot::step_physics(double dt_s) noexcept {
   status_ = dynamics_.step(dt_s, torque, last_hand_);
 }
 
+std::chrono::nanoseconds SimulatedRobot::next_event_time() const noexcept {
+  std::chrono::nanoseconds next = physics_time_ + max_step_;
+  for (const auto& bus : buses_)
+    next = std::min(next, bus->next_event_time());
+  return std::max(next, now_);
+}
+
 void SimulatedRobot::step_mechanics() noexcept {
   step_physics(static_cast<double>(max_step_.count()) * 1e-9);
   const kin::Theta& th = dynamics_.theta();
@@ -155,28 +166,32 @@ void SimulatedRobot::step_mechanics() noexcept {
 }
 
 void SimulatedRobot::advance_timers_to(std::chrono::nanoseconds t) noexcept {
-  if (t <= now_) return;
+  if (t < now_) return;
+  // Frames first, each at its own instant (also those queued for `t` itself: a caller may be
+  // waiting for them); the drives see the state of the last mechanics step.
+  for (auto& bus : buses_)
+    bus->advance_to(t);
   const auto dt = t - now_;
   now_ = t;
+  if (dt.count() == 0) return;
   for (auto& d : drives_)
     d->advance_time(dt);
-  for (auto& bus : buses_)
-    bus->advance_time(dt);
 }
 
 void SimulatedRobot::advance_to(std::chrono::nanoseconds t) noexcept {
-  while (now_ < t) {
-    // The mechanics integrate in whole steps (one control period); the drives' timers and the
-    // buses follow every nanosecond, so a host that waits in small slices costs no extra
-    // physics and sees the same robot.
-    const auto next_physics = physics_time_ + max_step_;
-    const auto until = std::min(t, next_physics);
-    if (until == next_physics) {
-      step_mechanics();
-      physics_time_ = next_physics;
-    }
-    advance_timers_to(until);
-  }
+  if (t < now_) return;
+  do {
+    // The mechanics integrate in whole steps (one control period); the buses and the drives'
+    // timers follow every instant, so a host that waits in small slices costs no extra physics
+    // and sees the same robot. The torque the drives applied during a step acts over it
+    // (zero-order hold).
+    const std::chrono::nanoseconds step_end = physics_time_ + max_step_;
+    const std::chrono::nanoseconds target = std::min(t, step_end);
+    advance_timers_to(target);
+    if (target < step_end) break;
+    step_mechanics();
+    physics_time_ = step_end;
+  } while (now_ < t);
 }
 
 }  // namespace krhr::sim
