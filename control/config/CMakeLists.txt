@@ -17,7 +17,7 @@ target_link_libraries(krhr_drives_config PUBLIC nlohmann_json::nlohmann_json
                                          PRIVATE krhr_build_flags)
 
 # krhr_controller_config: the `controller` section (initial live parameters, payload, walls).
-add_library(krhr_controller_config STATIC controller_config.cpp)
+add_library(krhr_controller_config STATIC controller_config.cpp support_check.cpp)
 target_include_directories(krhr_controller_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr_controller_config PUBLIC krhr_controller nlohmann_json::nlohmann_json
                                              PRIVATE krhr_build_flags)

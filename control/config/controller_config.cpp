@@ -78,13 +78,23 @@ controller::ControllerConfig controller_config_from_document(const json& documen
       c.singularity_wall_torque_Nm = number(source, key, v, 0.0, 1.03);
     } else if (key == "stop_damping_Nms") {
       c.stop_damping_Nms = number(source, key, v, 0.0, 5.0);
+    } else if (key == "stop_torque_limit_Nm") {
+      c.stop_torque_limit_Nm = number(source, key, v, 0.0, 1.03);
+    } else if (key == "stop_torque_rate_Nm_s") {
+      c.stop_torque_rate_Nm_s = number(source, key, v, 1.0, 1000.0);
+    } else if (key == "stop_redundancy_stiffness_Nm_rad") {
+      c.stop_redundancy_stiffness_Nm_rad = number(source, key, v, 0.0, 60.0);
+    } else if (key == "stop_redundancy_damping_Nms") {
+      c.stop_redundancy_damping_Nms = number(source, key, v, 0.0, 1.0);
     } else if (key == "enable_timeout_s") {
       c.enable_timeout_s = number(source, key, v, 0.05, 30.0);
     } else {
       fail(source, key, v,
            "unknown key (allowed: params, payload_mass_kg, payload_com_m, workspace_min_m, "
            "workspace_max_m, workspace_stiffness_N_m, joint_velocity_limit_rad_s, "
-           "singularity_wall_torque_Nm, stop_damping_Nms, enable_timeout_s)");
+           "singularity_wall_torque_Nm, stop_damping_Nms, stop_torque_limit_Nm, "
+           "stop_torque_rate_Nm_s, stop_redundancy_stiffness_Nm_rad, stop_redundancy_damping_Nms, "
+           "enable_timeout_s)");
     }
   }
   for (int a = 0; a < 3; ++a) {

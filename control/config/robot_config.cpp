@@ -1,11 +1,14 @@
 #include "control/config/robot_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace krhr::config {
 namespace {
@@ -208,9 +211,46 @@ json geometry_to_json(const kin::Geometry& g) {
   return j;
 }
 
+namespace {
+
+// Deepest nesting of arrays and objects below `doc` (1 for a flat object), walked without
+// recursion and stopping past `cap`.
+int nesting_depth(const json& doc, int cap) {
+  int deepest = 0;
+  std::vector<std::pair<const json*, int>> stack{{&doc, 1}};
+  while (!stack.empty()) {
+    const auto [node, depth] = stack.back();
+    stack.pop_back();
+    if (!node->is_structured()) continue;
+    deepest = std::max(deepest, depth);
+    if (deepest > cap) return deepest;
+    for (const json& child : *node)
+      stack.emplace_back(&child, depth + 1);
+  }
+  return deepest;
+}
+
+[[noreturn]] void too_deep(std::string_view source) {
+  throw std::runtime_error(std::string(source) + ": arrays and objects nested more than " +
+                           std::to_string(kMaxConfigDepth) +
+                           " deep; a robot configuration needs at most 4 levels");
+}
+
+}  // namespace
+
 RobotConfig parse_robot_config(const json& doc, std::string_view source) {
   if (!doc.is_object()) {
     throw std::runtime_error(std::string(source) + ": expected a JSON object at the top level");
+  }
+  if (nesting_depth(doc, kMaxConfigDepth) > kMaxConfigDepth) too_deep(source);
+  for (const auto& [key, value] : doc.items()) {
+    if (std::find(kConfigSections.begin(), kConfigSections.end(), key) == kConfigSections.end()) {
+      std::string allowed;
+      for (const std::string_view name : kConfigSections)
+        allowed.append(allowed.empty() ? "" : ", ").append(name);
+      throw std::runtime_error(std::string(source) + ": unknown section '" + key +
+                               "' (allowed: " + allowed + ")");
+    }
   }
   const auto it = doc.find("geometry");
   if (it == doc.end()) {
@@ -227,12 +267,23 @@ RobotConfig load_robot_config(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path.string() + ": cannot open the robot configuration");
   json doc;
+  // The depth is checked while parsing, so a document nested a million deep is refused before
+  // anything (printing it, copying it) recurses into it.
+  const std::string source = path.string();
+  const json::parser_callback_t depth_guard = [&source](int depth, json::parse_event_t event,
+                                                        json&) {
+    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+        depth >= kMaxConfigDepth) {
+      too_deep(source);
+    }
+    return true;
+  };
   try {
-    doc = json::parse(in);
+    doc = json::parse(in, depth_guard);
   } catch (const json::parse_error& e) {
-    throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
+    throw std::runtime_error(source + ": not valid JSON: " + e.what());
   }
-  return parse_robot_config(doc, path.string());
+  return parse_robot_config(doc, source);
 }
 
 }  // namespace krhr::config

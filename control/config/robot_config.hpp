@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string_view>
@@ -9,11 +10,18 @@
 namespace krhr::config {
 
 // The robot configuration (config/robot.json). Each section has defaults except `geometry`,
-// which must be complete. Later sections (drives, sim, controller, server) are added here.
+// which must be complete; the sections are parsed by their own modules (drives, sim,
+// controller).
 struct RobotConfig {
   kin::Geometry geometry;
   nlohmann::json raw;  // the whole document as read, for the sections parsed elsewhere
 };
+
+// The top-level sections of a configuration file; any other is refused.
+inline constexpr std::array<std::string_view, 4> kConfigSections = {"geometry", "drives", "sim",
+                                                                    "controller"};
+// Deepest nesting of arrays and objects a configuration may have (it needs 4).
+inline constexpr int kMaxConfigDepth = 16;
 
 // Reads and validates a configuration file. Throws std::runtime_error whose message names the
 // file, the key, the offending value and what is allowed.

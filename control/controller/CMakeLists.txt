@@ -7,6 +7,7 @@ add_library(krhr_controller STATIC
   controller_motion.cpp
   params.cpp
   safety_walls.cpp
+  support_floor.cpp
 )
 target_include_directories(krhr_controller PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr_controller PUBLIC krhr_kinematics krhr_trajectory krhr_rt_types PRIVATE krhr_build_flags)

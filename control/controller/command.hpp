@@ -60,7 +60,7 @@ struct CommandResult {
   std::uint64_t id = 0;
   CommandStatus status = CommandStatus::kOk;
   std::array<char, 24> field{};
-  std::array<char, 120> message{};
+  std::array<char, 160> message{};
 
   void set(CommandStatus s, std::string_view field_name, std::string_view text) noexcept {
     status = s;

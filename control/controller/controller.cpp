@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "control/controller/reference_update.hpp"
+#include "control/controller/support_floor.hpp"
 #include "control/kinematics/statics.hpp"
 
 namespace krhr::controller {
@@ -130,6 +131,16 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
               "joint offsets unknown: the robot must rest in its parking pose or be homed");
         return;
       }
+      if (is_motion_mode(to) && from == Mode::kDisabled) {
+        char reason[sizeof r.message - 40];
+        if (first_unsupported(support_floors(support_need_Nm_), params_, reason, sizeof reason) !=
+            ParamId::kCount) {
+          char text[sizeof r.message];
+          std::snprintf(text, sizeof text, "cannot enable the drives: %s", reason);
+          r.set(CommandStatus::kRefused, "mode", text);
+          return;
+        }
+      }
       set_mode(to, t_s, events);
       return;
     }
@@ -162,6 +173,15 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
       const ParamCheck check = check_param(params_, c.param, c.value);
       if (check != ParamCheck::kOk) {
         r.set(CommandStatus::kInvalid, "value", to_string(check));
+        return;
+      }
+      char reason[sizeof r.message - 40];
+      if (status_.mode != Mode::kDisabled &&
+          !support_allows(support_floors(support_need_Nm_), c.param, c.value, reason,
+                          sizeof reason)) {
+        char text[sizeof r.message];
+        std::snprintf(text, sizeof text, "refused while the drives are enabled: %s", reason);
+        r.set(CommandStatus::kRefused, "value", text);
         return;
       }
       const ParamInfo& info = param_info(c.param);
@@ -279,10 +299,10 @@ void Controller::guide_law(const DriveFeedback& fb, kin::Theta& torque) noexcept
   torque = params_[ParamId::kGuideStiffness] * (status_.reference - fb.theta) -
            params_[ParamId::kGuideJointDamping] * fb.theta_dot +
            kin::joint_torques_for_wrench(measured_, damping) + status_.gravity_Nm +
-           redundancy_damping(fb);
+           redundancy_damping(fb, params_[ParamId::kRedundancyDamping]);
 }
 
-kin::Theta Controller::redundancy_damping(const DriveFeedback& fb) noexcept {
+kin::Theta Controller::redundancy_damping(const DriveFeedback& fb, double gain_Nms) noexcept {
   // The joint motion that moves the platform with beta held fixed; the rest of theta_dot only
   // turns the redundant links. Damping that rest steadies beta without resisting the operator.
   kin::Theta pose_rates;
@@ -290,20 +310,21 @@ kin::Theta Controller::redundancy_damping(const DriveFeedback& fb) noexcept {
       kin::KinStatus::kOk) {
     return kin::Theta::Zero();
   }
-  return -params_[ParamId::kRedundancyDamping] * (fb.theta_dot - pose_rates);
+  return -gain_Nms * (fb.theta_dot - pose_rates);
 }
 
 void Controller::stop_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
   // Damped stop: no stiffness on the pose, damping only; the redundant angles stay pulled to
-  // their targets, since nothing else keeps the platform out of a type II singularity.
+  // their targets, since nothing else keeps the platform out of a type II singularity. Only the
+  // configuration's stop gains: no live parameter can weaken the stop.
   torque = -config_.stop_damping_Nms * fb.theta_dot + status_.gravity_Nm;
   if (!status_.kinematics_ok) return;
   if (kin::solve_ik_gripper(geometry_, measured_.pose, status_.gripper_reference_m,
                             status_.offset_reference_m, status_.beta3_target,
                             candidate_) == kin::KinStatus::kOk) {
     status_.reference = candidate_.theta;
-    torque +=
-        params_[ParamId::kGuideStiffness] * (status_.reference - fb.theta) + redundancy_damping(fb);
+    torque += config_.stop_redundancy_stiffness_Nm_rad * (status_.reference - fb.theta) +
+              redundancy_damping(fb, config_.stop_redundancy_damping_Nms);
   }
 }
 
@@ -351,12 +372,18 @@ void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
   status_.contact = contact;
 }
 
-void Controller::finish_torque(double dt_s, const kin::Theta& wanted,
+void Controller::finish_torque(double dt_s, const kin::Theta& wanted, bool stopping,
                                ControllerOutput& out) noexcept {
-  const double limit = params_[ParamId::kTorqueLimit];
-  const double step = params_[ParamId::kTorqueRateLimit] * dt_s;
+  // The damped stop has its own limits; otherwise the live ones, but the clamp never cuts into
+  // the torque that carries the platform (support_floor.hpp).
+  const double ceiling = param_info(ParamId::kTorqueLimit).max;
+  const double step =
+      (stopping ? config_.stop_torque_rate_Nm_s : params_[ParamId::kTorqueRateLimit]) * dt_s;
   kin::Theta tau = wanted;
   for (int j = 0; j < 9; ++j) {
+    const double limit =
+        stopping ? config_.stop_torque_limit_Nm
+                 : support_clamp_Nm(params_[ParamId::kTorqueLimit], status_.gravity_Nm[j], ceiling);
     double v = std::isfinite(tau[j]) ? tau[j] : 0.0;
     v = std::clamp(v, -limit, limit);
     const double previous = status_.torque_Nm[j];
@@ -375,6 +402,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
   if (status_.kinematics_ok) {
     status_.twist = measured_.forward_velocity_map * fb.theta_dot;
     status_.gravity_Nm = kin::gravity_compensation_torques(measured_, config_.payload);
+    support_need_Nm_ = controller::support_need_Nm(status_.gravity_Nm);
     // Started (or re-enabled) below the stop level, the robot may only climb out: the level
     // that faults follows the margin upwards until it is back at margin_stop.
     const double stop = params_[ParamId::kMarginStop];
@@ -384,6 +412,8 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
   } else {
     status_.twist.setZero();
     status_.gravity_Nm.setZero();
+    // Where the robot is is unknown: only the motors' peak is sure to carry it.
+    support_need_Nm_ = param_info(ParamId::kTorqueLimit).max / kTorqueHeadroom;
     walls_ = WallResult{};
   }
   status_.worst_margin = walls_.worst_margin;
@@ -405,6 +435,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
   }
 
   kin::Theta wanted = kin::Theta::Zero();
+  bool stopping = false;  // the damped stop commands this cycle
   switch (status_.mode) {
     case Mode::kDisabled: {
       out.drives = fault_reset_pending_ ? DriveRequest::kFaultReset : DriveRequest::kDisable;
@@ -416,6 +447,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
     case Mode::kFault: {
       out.drives = any_drive_faulted(fb) ? DriveRequest::kDisable : DriveRequest::kEnable;
       if (finite) stop_law(fb, wanted);
+      stopping = true;
       break;
     }
     case Mode::kHold:
@@ -430,6 +462,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
         }
         // Drives already enabled keep the robot in a damped stop until all are back.
         if (finite) stop_law(fb, wanted);
+        stopping = true;
         if (t_s - enabling_since_s_ > config_.enable_timeout_s) {
           raise_fault(FaultCode::kDriveFault, t_s, events);
         }
@@ -462,7 +495,7 @@ void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, Control
   if (status_.mode == Mode::kDisabled) {
     out.torque_Nm.setZero();
   } else {
-    finish_torque(dt_s, wanted, out);
+    finish_torque(dt_s, wanted, stopping, out);
   }
   publish_playback();
   const double alpha = dt_s / (config_.external_torque_filter_s + dt_s);

@@ -71,6 +71,8 @@ class Controller {
   [[nodiscard]] const ControllerStatus& status() const noexcept { return status_; }
   [[nodiscard]] const kin::KinematicsState& measured() const noexcept { return measured_; }
   [[nodiscard]] const ParamSet& params() const noexcept { return params_; }
+  // The floors of the parameters that carry the platform, where it is now.
+  [[nodiscard]] double support_need_Nm() const noexcept { return support_need_Nm_; }
   [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
   [[nodiscard]] const kin::Geometry& geometry() const noexcept { return geometry_; }
   [[nodiscard]] const trajectory::PathRunner& runner() const noexcept { return runner_; }
@@ -101,10 +103,12 @@ class Controller {
                       EventSink& events) noexcept;
   void guide_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
   void stop_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
-  [[nodiscard]] kin::Theta redundancy_damping(const DriveFeedback& feedback) noexcept;
+  [[nodiscard]] kin::Theta redundancy_damping(const DriveFeedback& feedback,
+                                              double gain_Nms) noexcept;
   void supervise(double t_s, double dt_s, const DriveFeedback& feedback,
                  EventSink& events) noexcept;
-  void finish_torque(double dt_s, const kin::Theta& wanted, ControllerOutput& output) noexcept;
+  void finish_torque(double dt_s, const kin::Theta& wanted, bool stopping,
+                     ControllerOutput& output) noexcept;
   void ramp_gripper(double dt_s) noexcept;
   [[nodiscard]] bool all_enabled(const DriveFeedback& feedback) const noexcept;
 
@@ -121,6 +125,10 @@ class Controller {
   std::uint64_t overruns_window_start_ = 0;
   double overrun_window_t_s_ = 0;
   bool fault_reset_pending_ = false;
+  // Largest gravity torque where the robot is (support_floor.hpp); the floors follow from it.
+  // Until the first cycle nothing is measured: the configuration's own check (at the start
+  // pose) stands for it, so the start mode is not refused.
+  double support_need_Nm_ = 0;
   double margin_floor_ = 0;  // margin that faults (margin_stop, or lower after a start below it)
   double fault_reset_since_s_ = 0;
   bool last_positions_known_ = true;

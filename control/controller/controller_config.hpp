@@ -28,7 +28,13 @@ struct ControllerConfig {
   double singularity_wall_torque_Nm = 0.8;  // wall torque when a margin reaches the stop level
   double singularity_wall_damping_Nms = 0.05;
   double singularity_wall_drag_Nms = 1.0;  // damping of every motion inside the wall, at depth 1
-  double stop_damping_Nms = 0.25;          // damped stop after a fault
+  // The damped stop after a fault (and while drives are being enabled) uses these, never the
+  // live parameters: whatever was tuned, the stop can carry the platform.
+  double stop_damping_Nms = 0.25;
+  double stop_torque_limit_Nm = 1.0;  // as the default torque_limit (the motors peak at 1.03)
+  double stop_torque_rate_Nm_s = 150.0;
+  double stop_redundancy_stiffness_Nm_rad = 12.0;  // keeps beta at its targets
+  double stop_redundancy_damping_Nms = 0.15;
   double overspeed_damping_Ns_m = 150.0;   // guide, above guide_speed_limit
   double overspeed_damping_Nms_rad = 1.5;  // guide, above guide_angular_speed_limit
   double enable_timeout_s = 1.5;           // drives must reach operation enabled in this time

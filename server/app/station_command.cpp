@@ -13,6 +13,7 @@
 #include "control/config/drives_config.hpp"
 #include "control/config/robot_config.hpp"
 #include "control/config/sim_config.hpp"
+#include "control/config/support_check.hpp"
 #include "control/rt/station.hpp"
 #include "server/api/session_routes.hpp"
 #include "server/app/commands.hpp"
@@ -51,6 +52,7 @@ rt::StationSettings settings_from(const StationOptions& o, const std::string& co
   s.drives = config::parse_drives_config(robot.raw, config_path);
   s.physics = config::sim_params_from_document(robot.raw, config_path);
   s.controller = config::controller_config_from_document(robot.raw, config_path);
+  config::check_start_support(s.geometry, s.drives.parking_pose_rad, s.controller, config_path);
   s.can_interfaces = o.can_buses;
   s.can_trace_path = o.can_trace_path;
   s.realtime.priority = o.rt_priority;

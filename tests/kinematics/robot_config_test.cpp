@@ -166,5 +166,43 @@ TEST(RobotConfig, UnreadableOrMalformedFileIsNamed) {
   std::filesystem::remove(bad);
 }
 
+TEST(RobotConfig, RefusesAnUnknownSectionNamingItAndTheAllowedOnes) {
+  json doc = default_doc();
+  doc["server"] = json::object();
+  expect_mentions(error_of(doc), {"test.json", "unknown section 'server'",
+                                  "allowed: geometry, drives, sim, controller"});
+  doc = default_doc();
+  doc["controller"] = json::object();
+  doc["sim"] = json::object();
+  doc["drives"] = json::object();
+  EXPECT_EQ(error_of(doc), "(no error)") << "the four sections are known";
+}
+
+TEST(RobotConfig, RefusesDeepNestingWithoutRecursingIntoIt) {
+  // A million levels in a file: refused while parsing, before anything recurses into it.
+  const auto file = std::filesystem::temp_directory_path() / "krhr-deep-config.json";
+  {
+    std::ofstream out(file);
+    out << R"({"geometry": )" << default_doc()["geometry"].dump() << R"(, "drives": {"x": )";
+    out << std::string(1'000'000, '[') << std::string(1'000'000, ']') << "}}";
+  }
+  try {
+    (void)load_robot_config(file);
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    expect_mentions(e.what(), {"krhr-deep-config.json", "nested more than 16 deep"});
+  }
+  std::filesystem::remove(file);
+  // An already parsed document is measured without recursion too; 16 levels are fine.
+  json doc = default_doc();
+  json deep = json::array();
+  for (int i = 0; i < 14; ++i)
+    deep = json::array({deep});
+  doc["drives"] = {{"x", deep}};  // 1 (document) + 1 (drives) + 15 = 17 levels
+  expect_mentions(error_of(doc), {"test.json", "nested more than 16 deep"});
+  doc["drives"] = {{"x", deep[0]}};  // 16 levels (the drives parser judges the key itself)
+  EXPECT_EQ(error_of(doc), "(no error)");
+}
+
 }  // namespace
 }  // namespace krhr::config

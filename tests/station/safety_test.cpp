@@ -105,7 +105,8 @@ TEST_F(Safety, MaxMarginModeKeepsTheMarginAtLeastAsHighAsTheConstant) {
 TEST_F(Safety, ASilentDriveLeadsToARateLimitedDampedStopAndResetWorksWithoutRestart) {
   ASSERT_EQ(apply(station_, set_mode(Mode::kGuide)).status, CommandStatus::kOk);
   station_.run_for(0.2);
-  const double rate_limit = station_.controller().params()[ParamId::kTorqueRateLimit];
+  // The damped stop has its own rate limit (no live parameter weakens it).
+  const double rate_limit = station_.controller().config().stop_torque_rate_Nm_s;
   sim().drive(4).set_fault(krhr::sim::InjectedFault::kSilence, true);
   auto previous = state().torque_Nm;
   int cycles_to_fault = -1;
