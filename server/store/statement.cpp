@@ -52,16 +52,17 @@ Statement& Statement::bind(int index, std::int64_t value) {
 }
 
 Statement& Statement::bind(int index, std::string_view value) {
-  check_bind(
-      sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT, SQLITE_UTF8),
-      index);
+  // SQLite binds a null pointer as NULL: an empty view (data() may be null) is empty text.
+  const char* text = value.data() != nullptr ? value.data() : "";
+  check_bind(sqlite3_bind_text64(stmt_, index, text, value.size(), SQLITE_TRANSIENT, SQLITE_UTF8),
+             index);
   return *this;
 }
 
 Statement& Statement::bind_static(int index, std::string_view value) {
-  check_bind(
-      sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_STATIC, SQLITE_UTF8),
-      index);
+  const char* text = value.data() != nullptr ? value.data() : "";
+  check_bind(sqlite3_bind_text64(stmt_, index, text, value.size(), SQLITE_STATIC, SQLITE_UTF8),
+             index);
   return *this;
 }
 
