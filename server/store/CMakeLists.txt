@@ -32,6 +32,10 @@ add_library(krhr_store STATIC
   session_writer.cpp
   statement.cpp
   store_connection.cpp
+  store_lock.cpp
+  store_room.cpp
+  store_maintenance.cpp
+  store_reserve.cpp
   transaction.cpp
   utc_time.cpp
   ${krhr_migrations_cpp}

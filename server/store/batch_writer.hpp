@@ -9,6 +9,7 @@
 #include "server/store/database.hpp"
 #include "server/store/role.hpp"
 #include "server/store/statement.hpp"
+#include "server/store/store_room.hpp"
 #include "server/store/writer_items.hpp"
 
 namespace krhr::store {
@@ -55,6 +56,12 @@ class BatchWriter {
   bool checkpoint(Checkpoint mode);
   // Bytes in the WAL after the last commit (0 once a checkpoint let the WAL restart).
   [[nodiscard]] std::uint64_t wal_bytes() const noexcept { return wal_frames_ * frame_bytes_; }
+  // Bytes the store can still grow into (store_room.hpp) under the size cap `max_db_bytes`.
+  [[nodiscard]] std::uint64_t room_bytes(std::uint64_t max_db_bytes) {
+    return store_room_bytes(db_, max_db_bytes);
+  }
+  // Caps the database's size (0 = no cap): beyond it a commit fails like on a full disk.
+  void limit_size(std::uint64_t max_db_bytes) { limit_database_size(db_, max_db_bytes); }
 
  private:
   static int on_wal_commit(void* self, sqlite3* db, const char* schema, int frames);

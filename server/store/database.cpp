@@ -51,8 +51,10 @@ void Database::exec(std::string_view sql) {
     const std::string reason = message != nullptr ? message : sqlite3_errstr(rc);
     sqlite3_free(message);
     const std::string head = text.substr(0, 80);
-    throw StoreError(path_.string() + ": " + reason + " (" + sqlite3_errstr(rc) + ") in '" + head +
-                     (text.size() > head.size() ? "...'" : "'"));
+    const std::string what = path_.string() + ": " + reason + " (" + sqlite3_errstr(rc) + ") in '" +
+                             head + (text.size() > head.size() ? "...'" : "'");
+    if ((rc & 0xff) == SQLITE_FULL) throw StoreFullError(what);
+    throw StoreError(what);
   }
 }
 
@@ -86,7 +88,9 @@ void Database::set_busy_timeout_ms(int timeout_ms) {
 void Database::fail(int rc, std::string_view what) const {
   const char* detail =
       db_ != nullptr && sqlite3_errcode(db_) == rc ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
-  throw StoreError(path_.string() + ": " + std::string(what) + ": " + detail);
+  const std::string message = path_.string() + ": " + std::string(what) + ": " + detail;
+  if ((rc & 0xff) == SQLITE_FULL) throw StoreFullError(message);
+  throw StoreError(message);
 }
 
 }  // namespace krhr::store

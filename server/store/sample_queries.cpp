@@ -76,6 +76,14 @@ void append_csv_row(const Statement& rows, int first,
 }
 }  // namespace
 
+std::size_t SessionStore::sample_rows(std::int64_t id, double from_t, double to_t) {
+  check_range(from_t, to_t);
+  require_session(id);
+  Statement count(db_, "SELECT COUNT(*) FROM samples WHERE session_id = ? AND t >= ? AND t <= ?");
+  count.bind(1, id).bind(2, from_t).bind(3, to_t).step();
+  return static_cast<std::size_t>(count.column_int64(0));
+}
+
 SampleSeries SessionStore::samples(std::int64_t id, double from_t, double to_t,
                                    std::span<const std::string> fields, std::size_t max_points) {
   check_range(from_t, to_t);

@@ -1,3 +1,4 @@
+#include <optional>
 #include <string>
 
 #include "server/store/sample_columns.hpp"
@@ -55,7 +56,8 @@ SessionDetails SessionStore::session(std::int64_t id) {
                            ", s.software_version, s.config_json, s.notes, s.sample_rate_hz,"
                            " s.log_hz, s.host,"
                            " (SELECT COUNT(*) FROM events e WHERE e.session_id = s.id),"
-                           " (SELECT COUNT(*) FROM black_boxes b WHERE b.session_id = s.id)"
+                           " (SELECT COUNT(*) FROM black_boxes b WHERE b.session_id = s.id),"
+                           " s.samples_lost, s.end_detail"
                            " FROM sessions s WHERE s.id = ?");
   if (!query.bind(1, id).step()) throw NotFoundError(not_found(id));
   SessionDetails d;
@@ -68,30 +70,72 @@ SessionDetails SessionStore::session(std::int64_t id) {
   d.host = query.column_text(12);
   d.event_count = query.column_int64(13);
   d.black_box_count = query.column_int64(14);
+  d.samples_lost = query.column_int64(15);
+  d.end_detail = query.column_text(16);
   return d;
 }
 
+namespace {
+constexpr std::string_view kEventColumns =
+    "SELECT id, t, kind, code, detail, name, text, role, old_value, new_value FROM events";
+
+void read_event(const Statement& query, EventRecord& e) {
+  e.id = query.column_int64(0);
+  e.t_s = query.column_double(1);
+  e.kind = query.column_text(2);
+  e.code = query.column_int64(3);
+  e.detail = query.column_int64(4);
+  e.name = query.column_text(5);
+  e.text = query.column_text(6);
+  e.role = query.column_text(7);
+  e.old_value = query.column_optional_double(8);
+  e.new_value = query.column_optional_double(9);
+}
+}  // namespace
+
 std::vector<EventRecord> SessionStore::events(std::int64_t id) {
   require_session(id);
-  Statement query(db_,
-                  "SELECT id, t, kind, code, detail, name, text, role, old_value, new_value"
-                  " FROM events WHERE session_id = ? ORDER BY t, id");
+  Statement query(db_, std::string(kEventColumns) + " WHERE session_id = ? ORDER BY t, id");
   query.bind(1, id);
   std::vector<EventRecord> events;
-  while (query.step()) {
-    EventRecord& e = events.emplace_back();
-    e.id = query.column_int64(0);
-    e.t_s = query.column_double(1);
-    e.kind = query.column_text(2);
-    e.code = query.column_int64(3);
-    e.detail = query.column_int64(4);
-    e.name = query.column_text(5);
-    e.text = query.column_text(6);
-    e.role = query.column_text(7);
-    e.old_value = query.column_optional_double(8);
-    e.new_value = query.column_optional_double(9);
-  }
+  while (query.step())
+    read_event(query, events.emplace_back());
   return events;
+}
+
+EventPage SessionStore::events_page(std::int64_t id, std::optional<std::int64_t> after,
+                                    std::size_t limit) {
+  if (limit < 1) throw BadRequestError("limit must be at least 1");
+  require_session(id);
+  EventPage page;
+  double after_t = 0;
+  if (after) {
+    Statement find(db_, "SELECT t FROM events WHERE id = ? AND session_id = ?");
+    if (!find.bind(1, *after).bind(2, id).step()) {
+      throw BadRequestError("after = " + std::to_string(*after) + " is not an event of session " +
+                            std::to_string(id) + " (use the `next` of the previous page)");
+    }
+    after_t = find.column_double(0);
+  }
+  // Keyset paging in the list's order (t, id): no offset to skip, no gap or repeat when events
+  // are added meanwhile. One row more than asked says whether another page follows.
+  Statement query(db_, std::string(kEventColumns) +
+                           " WHERE session_id = ? AND (? IS NULL OR t > ? OR (t = ? AND id > ?))"
+                           " ORDER BY t, id LIMIT ?");
+  const std::optional<double> t0 = after ? std::optional<double>(after_t) : std::nullopt;
+  query.bind(1, id)
+      .bind(2, t0)
+      .bind(3, after_t)
+      .bind(4, after_t)
+      .bind(5, after.value_or(0))
+      .bind(6, static_cast<std::int64_t>(limit) + 1);
+  while (query.step())
+    read_event(query, page.events.emplace_back());
+  if (page.events.size() > limit) {
+    page.events.pop_back();
+    page.next = page.events.back().id;
+  }
+  return page;
 }
 
 std::vector<ParamChangeRecord> SessionStore::param_changes(std::int64_t id) {

@@ -29,6 +29,8 @@ struct SessionDetails : SessionSummary {
   std::string host;
   std::int64_t event_count = 0;
   std::int64_t black_box_count = 0;
+  std::int64_t samples_lost = 0;  // never stored (full disk, full ring, failed commits)
+  std::string end_detail;         // e.g. why logging stopped before the end; "" if nothing
 };
 
 // One page of list_sessions(), newest first.
@@ -50,6 +52,13 @@ struct EventRecord {
   std::string role;  // operator, viewer, system
   std::optional<double> old_value;
   std::optional<double> new_value;
+};
+
+// One page of events_page(): in time order; `next` is the `after` of the following page
+// (empty on the last one).
+struct EventPage {
+  std::vector<EventRecord> events;
+  std::optional<std::int64_t> next;
 };
 
 struct ParamChangeRecord {

@@ -63,7 +63,10 @@ void write_session_details(std::ostream& out, const SessionDetails& s,
   if (s.log_hz)
     rate += *s.log_hz > 0 ? printf_text(", logged at %g Hz", *s.log_hz) : ", all logged";
   field("sample rate", rate);
-  field("samples", std::to_string(s.sample_count));
+  field("samples",
+        std::to_string(s.sample_count) +
+            (s.samples_lost > 0 ? " (" + std::to_string(s.samples_lost) + " lost)" : ""));
+  if (!s.end_detail.empty()) field("end detail", s.end_detail);
   field("events", std::to_string(s.event_count) + " (" + std::to_string(s.fault_count) +
                       (s.fault_count == 1 ? " fault)" : " faults)"));
   field("black boxes", std::to_string(s.black_box_count));

@@ -21,7 +21,9 @@ std::string host_name() {
 }
 }  // namespace
 
-SessionStore::SessionStore(const std::filesystem::path& file) : db_(open_store_connection(file)) {}
+SessionStore::SessionStore(const std::filesystem::path& file, Open open)
+    : db_(open_store_connection(
+          file, open == Open::kQuickCheck ? StoreCheck::kQuickCheck : StoreCheck::kNone)) {}
 
 std::string SessionStore::now_text() const {
   return utc_iso8601(std::chrono::system_clock::now());
@@ -74,7 +76,8 @@ std::int64_t SessionStore::begin_session(std::string_view software_version,
   return *running_;
 }
 
-void SessionStore::end_session(std::int64_t id, EndReason reason) {
+void SessionStore::end_session(std::int64_t id, EndReason reason, std::string_view detail,
+                               std::uint64_t samples_lost) {
   Transaction transaction(db_);
   Statement find(db_, "SELECT end_reason FROM sessions WHERE id = ?");
   if (!find.bind(1, id).step()) {
@@ -84,8 +87,15 @@ void SessionStore::end_session(std::int64_t id, EndReason reason) {
     throw ConflictError("session " + std::to_string(id) + " has already ended (" +
                         find.column_text(0) + ")");
   }
-  Statement update(db_, "UPDATE sessions SET ended_at = ?, end_reason = ? WHERE id = ?");
-  update.bind(1, now_text()).bind_static(2, to_string(reason)).bind(3, id).run();
+  Statement update(db_,
+                   "UPDATE sessions SET ended_at = ?, end_reason = ?, end_detail = ?,"
+                   " samples_lost = samples_lost + ? WHERE id = ?");
+  update.bind(1, now_text())
+      .bind_static(2, to_string(reason))
+      .bind(3, detail)
+      .bind(4, static_cast<std::int64_t>(samples_lost))
+      .bind(5, id)
+      .run();
   transaction.commit();
   if (running_ == id) running_.reset();
 }

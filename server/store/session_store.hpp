@@ -42,7 +42,10 @@ struct CsvExportCursor {
 // StoreError for everything else (store_error.hpp).
 class SessionStore {
  public:
-  explicit SessionStore(const std::filesystem::path& file);
+  // kQuickCheck: PRAGMA quick_check before anything else; a damaged file is refused
+  // (StoreError) and never written. Takes a moment on a large file: the station does it once.
+  enum class Open : std::uint8_t { kPlain, kQuickCheck };
+  explicit SessionStore(const std::filesystem::path& file, Open open = Open::kPlain);
 
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return db_.path(); }
   // The connection, for plain SQL (tools, tests).
@@ -50,9 +53,14 @@ class SessionStore {
 
   // --- sessions (session_store.cpp) ---
   // Closes sessions left open by a crash (see close_crashed_sessions()), then starts a new one.
+  // Only the store's owner (the process holding its StoreLock) may do this: another process's
+  // session that is still open is running, not crashed.
   std::int64_t begin_session(std::string_view software_version, std::string_view config_json,
                              double sample_rate_hz);
-  void end_session(std::int64_t id, EndReason reason);
+  // `detail`: anything a reader of the session must know about its end (why logging stopped
+  // early); `samples_lost`: samples the writer never stored.
+  void end_session(std::int64_t id, EndReason reason, std::string_view detail = {},
+                   std::uint64_t samples_lost = 0);
   void set_notes(std::int64_t id, std::string_view notes);
   // Deletes a session with all its data. Refused (ConflictError) for a running session.
   void delete_session(std::int64_t id);
@@ -72,11 +80,16 @@ class SessionStore {
   [[nodiscard]] SessionPage list_sessions(int page, int per_page);
   [[nodiscard]] SessionDetails session(std::int64_t id);
   [[nodiscard]] std::vector<EventRecord> events(std::int64_t id);
+  // At most `limit` (>= 1) events after the event `after` (none: from the start).
+  [[nodiscard]] EventPage events_page(std::int64_t id, std::optional<std::int64_t> after,
+                                      std::size_t limit);
   [[nodiscard]] std::vector<ParamChangeRecord> param_changes(std::int64_t id);
   [[nodiscard]] std::vector<BlackBoxRecord> black_boxes(std::int64_t id);
   [[nodiscard]] std::vector<rt::Sample> black_box_samples(std::int64_t black_box_id);
 
   // --- samples (sample_queries.cpp) ---
+  // How many samples have from_t <= t <= to_t (a count on the index: cheap).
+  [[nodiscard]] std::size_t sample_rows(std::int64_t id, double from_t, double to_t);
   // Samples with from_t <= t <= to_t (infinite bounds allowed) of the field groups named
   // (field_groups.hpp; none = all), min/max-decimated to at most max_points rows when there
   // are more (0 = no limit; otherwise >= 2). See MinMaxDecimator.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <utility>
@@ -16,6 +17,15 @@ constexpr std::size_t kMaxPendingBlackBoxes = 16;
 // producer has not stopped.
 constexpr int kFinalAttempts = 3;
 constexpr int kFinalBatches = 64;
+// While logging is stopped the events kept for a later commit are bounded too.
+constexpr std::size_t kMaxPendingEventsStopped = 2000;
+constexpr std::chrono::seconds kRetryWhileStopped{1};
+
+std::string mib(std::uint64_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / 1048576.0);
+  return text;
+}
 
 const WriterOptions& checked(const WriterOptions& options) {
   if (!(std::isfinite(options.log_hz) && options.log_hz >= 0)) {
@@ -75,6 +85,7 @@ SessionWriter::SessionWriter(const std::filesystem::path& file, std::int64_t ses
       samples_dropped_seen_(samples.dropped()),
       events_dropped_seen_(events.dropped()),
       last_checkpoint_(std::chrono::steady_clock::now()) {
+  out_.limit_size(options_.max_db_bytes);
   out_.record_log_hz(options_.log_hz);
   batch_.samples.reserve(samples.capacity());
 }
@@ -177,15 +188,102 @@ void SessionWriter::collect() {
   stats_.samples_received += received;
 }
 
+void SessionWriter::stop_logging(std::string reason) {
+  logging_ = false;
+  lost_since_stop_ = 0;
+  PendingEvent stop;
+  stop.event.t_s = last_t_;
+  stop.event.kind = rt::EventKind::kDataGap;
+  stop.event.set_name("logging_stopped");
+  stop.event.set_text(reason);
+  batch_.events.push_back(stop);
+  if (options_.notice) options_.notice("logging stopped: " + reason);
+  const std::lock_guard lock(stats_mutex_);
+  stats_.logging = false;
+  stats_.stop_reason = std::move(reason);
+  stats_.stopped_at_t = last_t_;
+  ++stats_.stops;
+}
+
+void SessionWriter::watch_room(bool disk_full, std::string_view why) {
+  std::uint64_t room = 0;
+  try {
+    room = out_.room_bytes(options_.max_db_bytes);
+  } catch (const std::exception&) {
+    room = 0;  // cannot tell: as if there were none
+  }
+  {
+    const std::lock_guard lock(stats_mutex_);
+    stats_.room_bytes = room;
+  }
+  if (logging_) {
+    if (disk_full) {
+      stop_logging("the store is full (" + std::string(why) +
+                   "): samples are not logged until there is room again");
+    } else if (room < options_.min_free_bytes) {
+      stop_logging("only " + mib(room) + " left for the store, below the " +
+                   mib(options_.min_free_bytes) +
+                   " watermark: samples are not logged until there is room again");
+    }
+    return;
+  }
+  if (disk_full || room < options_.min_free_bytes + kResumeMarginBytes) return;
+  logging_ = true;
+  PendingEvent resume;
+  resume.event.t_s = last_t_;
+  resume.event.kind = rt::EventKind::kDataGap;
+  resume.event.detail = static_cast<std::uint32_t>(
+      std::min<std::uint64_t>(lost_since_stop_, std::numeric_limits<std::uint32_t>::max()));
+  resume.event.set_name("logging_resumed");
+  resume.event.set_text(std::to_string(lost_since_stop_) + " samples not logged; " + mib(room) +
+                        " of room again");
+  batch_.events.push_back(resume);
+  if (options_.notice) {
+    options_.notice("logging resumed: " + std::string(resume.event.text_view()));
+  }
+  const std::lock_guard lock(stats_mutex_);
+  stats_.logging = true;
+  stats_.stop_reason.clear();
+}
+
+void SessionWriter::drop_samples_while_stopped() {
+  if (logging_) return;
+  const std::size_t samples = batch_.samples.size();
+  batch_.samples.clear();
+  lost_since_stop_ += samples;
+  const std::size_t events = trim_oldest(batch_.events, kMaxPendingEventsStopped);
+  trim_oldest(batch_.black_boxes, 1);
+  const std::lock_guard lock(stats_mutex_);
+  stats_.samples_lost += samples;
+  stats_.events_lost += events;
+}
+
 std::size_t SessionWriter::write_batch() {
   collect();
+  watch_room(false, {});
+  drop_samples_while_stopped();
   if (batch_.empty()) {
-    if (wal_dirty_ && out_.checkpoint(BatchWriter::Checkpoint::kTruncate)) wal_dirty_ = false;
+    // An idle WAL is truncated, but not while the disk is short: its space is the room the
+    // events and the end of the session are written into.
+    if (wal_dirty_ && logging_ && out_.checkpoint(BatchWriter::Checkpoint::kTruncate)) {
+      wal_dirty_ = false;
+    }
     return 0;
   }
+  if (!logging_ && std::chrono::steady_clock::now() < retry_after_) return 0;
   const auto started = std::chrono::steady_clock::now();
   try {
     out_.write(batch_);
+  } catch (const StoreFullError& e) {
+    {
+      const std::lock_guard lock(stats_mutex_);
+      ++stats_.failed_batches;
+      stats_.last_error = e.what();
+    }
+    watch_room(true, "database or disk is full");
+    drop_samples_while_stopped();
+    retry_after_ = std::chrono::steady_clock::now() + kRetryWhileStopped;
+    return 0;
   } catch (const std::exception& e) {
     const std::size_t samples_lost = trim_oldest(batch_.samples, options_.max_pending_samples);
     const std::size_t events_lost = trim_oldest(batch_.events, options_.max_pending_samples);
@@ -215,8 +313,14 @@ std::size_t SessionWriter::write_batch() {
   const auto now = std::chrono::steady_clock::now();
   if (out_.wal_bytes() >= options_.checkpoint_wal_bytes ||
       now - last_checkpoint_ >= options_.checkpoint_period) {
-    out_.checkpoint(BatchWriter::Checkpoint::kPassive);
     last_checkpoint_ = now;
+    try {
+      out_.checkpoint(BatchWriter::Checkpoint::kPassive);
+    } catch (const StoreFullError& e) {
+      // The database file could not grow: what it could not take stays in the WAL.
+      const std::lock_guard lock(stats_mutex_);
+      stats_.last_error = e.what();
+    }
   }
   return written;
 }

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -29,7 +30,16 @@ struct WriterOptions {
   std::uint64_t checkpoint_wal_bytes = 4 << 20;
   std::chrono::milliseconds checkpoint_period{1000};
   std::size_t max_pending_samples = 200'000;  // kept for retry while commits fail
+  // Logging stops (the loop runs on) when the room the store can still grow into falls below
+  // this, and restarts once there is kResumeMarginBytes more; a full disk stops it too.
+  std::uint64_t min_free_bytes = 64ULL << 20;
+  std::uint64_t max_db_bytes = 0;  // the database's size cap (0 = none); reaching it = full
+  // Told (on the writer thread) when logging stops and when it resumes, one line each.
+  std::function<void(const std::string&)> notice;
 };
+
+// How far above the watermark the room must be before logging restarts.
+inline constexpr std::uint64_t kResumeMarginBytes = 2ULL << 20;
 
 struct WriterStats {
   std::uint64_t samples_received = 0;  // popped from the ring
@@ -43,6 +53,17 @@ struct WriterStats {
   std::uint64_t failed_batches = 0;
   double max_batch_s = 0;  // longest commit
   std::string last_error;  // of the last failed batch or checkpoint; empty if none
+  // Whether samples go to disk now; when not, why (full disk, watermark) and since when.
+  bool logging = true;
+  std::string stop_reason;
+  double stopped_at_t = 0;
+  std::uint64_t stops = 0;       // times logging stopped
+  std::uint64_t room_bytes = 0;  // what the store can still grow into (last batch)
+
+  [[nodiscard]] std::uint64_t rows_written() const noexcept {
+    return samples_written + events_written + param_changes_written;
+  }
+  [[nodiscard]] std::uint64_t rows_lost() const noexcept { return samples_lost + events_lost; }
 };
 
 // The logger thread of one session. Every `period` it drains the sample and event rings (their
@@ -51,8 +72,12 @@ struct WriterStats {
 // checkpoints the WAL when it has grown or aged enough (TRUNCATE when idle). Samples go to disk at
 // log_hz. Ring overflow (dropped() grew) becomes a `data_gap` event with the count in `detail`.
 //
-// A failed commit (disk full, locked too long) keeps the batch for the next period, up to
-// max_pending_samples, and is reported in stats(); the thread never dies of it.
+// A failed commit (locked too long) keeps the batch for the next period, up to
+// max_pending_samples, and is reported in stats(); the thread never dies of it. A full disk
+// (or database size cap), or less room than min_free_bytes, stops the logging of samples: a
+// `data_gap` event `logging_stopped` says why, every sample from then on is counted lost, the
+// events are still written while they fit, and logging restarts (`logging_resumed`, with the
+// count) once there is room again. Nothing of this ever blocks the control thread.
 //
 //   SessionStore store(file);
 //   const std::int64_t id = store.begin_session(KRHR_VERSION, config_json, rate_hz);
@@ -91,6 +116,10 @@ class SessionWriter {
   void run();
   void collect();
   void note_drops();
+  // Stops or restarts the logging of samples from the room left (and a full disk).
+  void watch_room(bool disk_full, std::string_view why);
+  void stop_logging(std::string reason);
+  void drop_samples_while_stopped();
 
   rt::SpscRing<rt::Sample>& sample_ring_;
   rt::SpscRing<rt::Event>& event_ring_;
@@ -104,6 +133,9 @@ class SessionWriter {
   std::uint64_t samples_dropped_seen_;
   std::uint64_t events_dropped_seen_;
   bool wal_dirty_ = false;
+  bool logging_ = true;                                  // writer thread only; mirrored in stats_
+  std::chrono::steady_clock::time_point retry_after_{};  // a stopped writer's next commit
+  std::uint64_t lost_since_stop_ = 0;                    // samples lost while logging is stopped
   std::chrono::steady_clock::time_point last_checkpoint_;
 
   std::mutex queue_mutex_;

@@ -4,11 +4,33 @@
 #include <system_error>
 
 #include "server/store/migrations.hpp"
+#include "server/store/statement.hpp"
 #include "server/store/store_error.hpp"
 
 namespace krhr::store {
 
-Database open_store_connection(const std::filesystem::path& file) {
+namespace {
+
+void quick_check(Database& db) {
+  std::string result;
+  try {
+    Statement check(db, "PRAGMA quick_check(5)");
+    while (check.step()) {
+      const std::string line = check.column_text(0);
+      if (line == "ok") return;
+      result.append(result.empty() ? "" : "; ").append(line);
+    }
+  } catch (const StoreError& e) {
+    result = e.what();
+  }
+  throw StoreError(db.path().string() + " is damaged (quick_check: " + result.substr(0, 300) +
+                   "); it was left untouched: move it aside (or recover it with sqlite3's "
+                   ".recover) and start with another --db FILE");
+}
+
+}  // namespace
+
+Database open_store_connection(const std::filesystem::path& file, StoreCheck check) {
   if (file.has_parent_path()) {
     std::error_code ec;
     std::filesystem::create_directories(file.parent_path(), ec);
@@ -19,6 +41,7 @@ Database open_store_connection(const std::filesystem::path& file) {
   }
   Database db(file);
   db.set_busy_timeout_ms(kBusyTimeout_ms);
+  if (check == StoreCheck::kQuickCheck) quick_check(db);
   // Rows are ~550 bytes: 16 KiB pages waste less than 4 KiB ones (measured ~550 vs ~610 bytes
   // per sample). Only takes effect on a new file, and must come before WAL mode is set.
   db.exec("PRAGMA page_size = 16384");

@@ -31,6 +31,13 @@ class ConflictError : public StoreError {
   using StoreError::StoreError;
 };
 
+// The database or the disk under it is full (SQLITE_FULL: no space left, or the file reached
+// its configured size limit). The failed transaction was rolled back.
+class StoreFullError : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
 // The database file was written by a newer krhr (its schema version is higher than this binary's).
 class SchemaVersionError : public StoreError {
  public:

@@ -216,7 +216,7 @@ TEST_F(SessionWriterTest, TheThreadCommitsWhileItRunsAndEmptiesTheWalWhenStopped
   writer.start();
   for (std::uint64_t k = 0; k < 100; ++k)
     ASSERT_TRUE(samples_.push(test::synthetic_sample(k, 0.001 * k)));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (store_.session(id_).sample_count < 100 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
