@@ -8,10 +8,12 @@ add_library(krhr_server STATIC
   api/kinematics_routes.cpp
   api/messages.cpp
   api/metrics.cpp
+  api/lease_gate.cpp
   api/operator_lease.cpp
   api/rest_api.cpp
   api/router.cpp
   api/session_routes.cpp
+  api/store_status.cpp
   api/token.cpp
   net/http_session.cpp
   net/listener.cpp

@@ -3,11 +3,14 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string_view>
 
 #include "control/controller/command.hpp"
 #include "control/controller/params.hpp"
 #include "control/rt/state_snapshot.hpp"
+#include "server/api/lease_gate.hpp"
+#include "server/store/store_health.hpp"
 
 namespace krhr::server {
 
@@ -36,17 +39,17 @@ struct ServerCounters {
   double io_cpu_s = 0;  // CPU time of the io threads since start
 };
 
-// What the REST handlers need from the server (the seam that keeps them testable).
-class ApiBackend {
+// What the REST handlers need from the server (the seam that keeps them testable); the
+// LeaseAuthority part gates the writes (lease_gate.hpp).
+class ApiBackend : public LeaseAuthority {
  public:
-  virtual ~ApiBackend() = default;
   [[nodiscard]] virtual rt::StateSnapshot latest_state() const = 0;
   [[nodiscard]] virtual controller::ParamSet params() const = 0;
   [[nodiscard]] virtual ServerCounters counters() const = 0;
   [[nodiscard]] virtual nlohmann::json clients_json() const = 0;
   [[nodiscard]] virtual bool simulated() const = 0;
-  // Whether `bearer` is the operator token (constant-time).
-  [[nodiscard]] virtual bool operator_token(std::string_view bearer) const = 0;
+  // The session store's health, when the station records a session.
+  [[nodiscard]] virtual std::optional<store::StoreHealth> store_health() const = 0;
   // Sends a command to the control thread; `done` runs once, on an io thread.
   virtual void submit(controller::Command command, CommandDone done) = 0;
 };

@@ -44,13 +44,20 @@ json params_json(const controller::ParamSet& values) {
 }
 
 std::string encode_hello(std::string_view role, const json& robot,
-                         const controller::ParamSet& params, bool simulated) {
+                         const controller::ParamSet& params, bool simulated,
+                         std::string_view lease_key) {
   json modes = json::array();
   for (const controller::Mode m : controller::kAllModes)
     modes.push_back(controller::to_string(m));
-  const json hello = {{"type", "hello"},        {"protocol", kProtocolVersion},  {"role", role},
-                      {"robot", robot},         {"params", params_json(params)}, {"modes", modes},
-                      {"simulated", simulated}, {"version", KRHR_VERSION}};
+  const json hello = {{"type", "hello"},
+                      {"protocol", kProtocolVersion},
+                      {"role", role},
+                      {"robot", robot},
+                      {"params", params_json(params)},
+                      {"modes", modes},
+                      {"simulated", simulated},
+                      {"version", KRHR_VERSION},
+                      {"lease", lease_key.empty() ? json(nullptr) : json(lease_key)}};
   return hello.dump();
 }
 
@@ -161,9 +168,16 @@ std::string encode_event(const rt::Event& e) {
 }
 
 std::string encode_lease_event(double t_s, std::string_view role, std::uint64_t holder,
-                               std::string_view text) {
-  const json event = {{"type", "event"}, {"kind", "lease"}, {"t", t_s},     {"name", "lease"},
-                      {"text", text},    {"code", 0},       {"role", role}, {"holder", holder}};
+                               std::string_view text, std::string_view lease_key) {
+  const json event = {{"type", "event"},
+                      {"kind", "lease"},
+                      {"t", t_s},
+                      {"name", "lease"},
+                      {"text", text},
+                      {"code", 0},
+                      {"role", role},
+                      {"holder", holder},
+                      {"lease", lease_key.empty() ? json(nullptr) : json(lease_key)}};
   return event.dump();
 }
 

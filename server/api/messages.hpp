@@ -20,8 +20,11 @@ inline constexpr int kProtocolVersion = 1;
 [[nodiscard]] nlohmann::json params_json(const controller::ParamSet& values);
 [[nodiscard]] nlohmann::json param_json(const controller::ParamInfo& info, double value);
 
+// `lease_key`: the operator lease's key, sent to its holder only (REST writes present it in
+// X-Krhr-Lease); `lease` is null in the hello of a viewer.
 [[nodiscard]] std::string encode_hello(std::string_view role, const nlohmann::json& robot,
-                                       const controller::ParamSet& params, bool simulated);
+                                       const controller::ParamSet& params, bool simulated,
+                                       std::string_view lease_key = {});
 
 // Parts of the state shared with /api/status.
 [[nodiscard]] nlohmann::json pose_json(const rt::StateSnapshot& s);
@@ -42,9 +45,11 @@ inline constexpr int kProtocolVersion = 1;
 [[nodiscard]] std::string state_suffix(std::uint64_t dropped);
 
 [[nodiscard]] std::string encode_event(const rt::Event& e);
-// The operator lease moved: `role` is what the receiving client is now.
+// The operator lease moved: `role` is what the receiving client is now; `lease_key` only for the
+// new holder (the others get `lease` null).
 [[nodiscard]] std::string encode_lease_event(double t_s, std::string_view role,
-                                             std::uint64_t holder, std::string_view text);
+                                             std::uint64_t holder, std::string_view text,
+                                             std::string_view lease_key = {});
 
 struct ErrorReply {
   std::optional<std::uint64_t> id;  // the command's id when it could be read

@@ -45,7 +45,8 @@ class Writer {
 
 }  // namespace
 
-std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c) {
+std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c,
+                            const std::optional<store::StoreHealth>& store) {
   Writer w;
   const rt::TimingSnapshot& t = s.timing;
   w.metric("krhr_loop_rate_hz", "gauge", "Measured control loop rate.", t.rate_hz);
@@ -94,6 +95,27 @@ std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c)
            static_cast<double>(c.http_requests));
   w.metric("krhr_server_cpu_seconds_total", "counter", "CPU time of the server's io threads.",
            c.io_cpu_s);
+  if (store) {
+    const store::WriterStats& ws = store->writer;
+    w.metric("krhr_store_rows_written_total", "counter",
+             "Rows the session writer committed (samples, events, parameter changes).",
+             static_cast<double>(ws.rows_written()));
+    w.metric("krhr_store_rows_lost_total", "counter",
+             "Samples and events never stored (full ring, full disk, failed commits).",
+             static_cast<double>(ws.rows_lost()));
+    w.metric("krhr_store_failed_batches_total", "counter", "Session writer commits that failed.",
+             static_cast<double>(ws.failed_batches));
+    w.metric("krhr_store_logging", "gauge", "1 while samples are logged, 0 while logging stopped.",
+             ws.logging ? 1.0 : 0.0);
+    w.metric("krhr_store_room_bytes", "gauge",
+             "Free space the session store can still grow into (free pages and disk).",
+             static_cast<double>(ws.room_bytes));
+    w.metric("krhr_store_min_free_bytes", "gauge", "The free-space watermark.",
+             static_cast<double>(store->min_free_bytes));
+    w.metric("krhr_store_retention_deleted_total", "counter",
+             "Sessions deleted by retention and the watermark while running.",
+             static_cast<double>(store->maintenance.sessions_deleted));
+  }
   return w.take();
 }
 

@@ -3,8 +3,10 @@
 #include "control/controller/mode.hpp"
 #include "server/api/command_parser.hpp"
 #include "server/api/json_depth.hpp"
+#include "server/api/lease_gate.hpp"
 #include "server/api/messages.hpp"
 #include "server/api/metrics.hpp"
+#include "server/api/store_status.hpp"
 
 namespace krhr::server {
 namespace {
@@ -25,22 +27,14 @@ void get_status(ApiBackend& backend, const HttpRequest& req, Reply reply) {
                {"simulated", backend.simulated()},
                {"clients", backend.clients_json()},
                {"version", KRHR_VERSION}};
+  const auto store = backend.store_health();
+  body["store"] = store ? store_health_json(*store) : json(nullptr);
   reply(json_response(req, http::status::ok, body));
 }
 
 void put_param(ApiBackend& backend, const HttpRequest& req, const PathParams& params, Reply reply) {
-  switch (check_bearer(req, backend)) {
-    case BearerCheck::kMissing: {
-      HttpResponse res = json_error(req, http::status::unauthorized, "unauthorized", "",
-                                    "changing a parameter needs Authorization: Bearer <token>");
-      res.set(http::field::www_authenticate, "Bearer");
-      return reply(std::move(res));
-    }
-    case BearerCheck::kWrong:
-      return reply(json_error(req, http::status::forbidden, "forbidden", "",
-                              "the bearer token is not the operator token"));
-    case BearerCheck::kOk:
-      break;
+  if (auto refused = refuse_without_lease(req, backend, "changing a parameter")) {
+    return reply(std::move(*refused));
   }
   const std::string& name = params.front().second;
   const auto id = controller::param_from_name(name);
@@ -130,18 +124,6 @@ HttpResponse text_response(const HttpRequest& req, http::status status,
   return res;
 }
 
-BearerCheck check_bearer(const HttpRequest& req, const ApiBackend& backend) {
-  const auto it = req.find(http::field::authorization);
-  if (it == req.end()) return BearerCheck::kMissing;
-  const std::string_view value(it->value().data(), it->value().size());
-  constexpr std::string_view kScheme = "Bearer ";
-  if (value.size() <= kScheme.size() || value.substr(0, kScheme.size()) != kScheme) {
-    return BearerCheck::kMissing;
-  }
-  return backend.operator_token(value.substr(kScheme.size())) ? BearerCheck::kOk
-                                                              : BearerCheck::kWrong;
-}
-
 void add_rest_routes(Router& router, ApiBackend& backend) {
   router.add(http::verb::get, "/api/status",
              [&backend](const HttpRequest& req, const PathParams&, Reply reply) {
@@ -158,7 +140,8 @@ void add_rest_routes(Router& router, ApiBackend& backend) {
   router.add(http::verb::get, "/metrics",
              [&backend](const HttpRequest& req, const PathParams&, Reply reply) {
                reply(text_response(req, http::status::ok, "text/plain; version=0.0.4",
-                                   prometheus_text(backend.latest_state(), backend.counters())));
+                                   prometheus_text(backend.latest_state(), backend.counters(),
+                                                   backend.store_health())));
              });
 }
 

@@ -22,8 +22,4 @@ void add_rest_routes(Router& router, ApiBackend& backend);
 [[nodiscard]] HttpResponse text_response(const HttpRequest& req, http::status status,
                                          std::string_view content_type, std::string body);
 
-enum class BearerCheck : std::uint8_t { kMissing, kWrong, kOk };
-// `Authorization: Bearer <token>` against the operator token.
-[[nodiscard]] BearerCheck check_bearer(const HttpRequest& req, const ApiBackend& backend);
-
 }  // namespace krhr::server

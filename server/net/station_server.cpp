@@ -159,6 +159,18 @@ bool StationServer::operator_token(std::string_view token) const {
   return tokens_equal(token_, token);
 }
 
+bool StationServer::lease_key_valid(std::string_view key,
+                                    std::optional<LeaseHolder>& holder) const {
+  std::lock_guard lock(mutex_);
+  holder.reset();
+  const auto id = lease_.holder();
+  if (!id) return false;
+  if (!key.empty() && tokens_equal(lease_key_, key)) return true;
+  const auto it = clients_.find(*id);
+  holder = LeaseHolder{*id, it == clients_.end() ? std::string("?") : it->second.remote};
+  return false;
+}
+
 std::vector<std::shared_ptr<WebSocketSession>> StationServer::sessions() const {
   std::vector<std::shared_ptr<WebSocketSession>> out;
   std::lock_guard lock(mutex_);
@@ -180,17 +192,22 @@ void StationServer::log(const std::string& line) const {
 std::string StationServer::on_ws_open(const std::shared_ptr<WebSocketSession>& s) {
   std::string_view role = "viewer";
   controller::ParamSet params;
+  std::string lease_key;
   {
     std::lock_guard lock(mutex_);
     clients_[s->id()] = Client{s, s->has_token(), s->remote()};
-    if (s->has_token() && lease_.acquire_if_free(s->id())) role = "operator";
+    if (s->has_token() && lease_.acquire_if_free(s->id())) {
+      role = "operator";
+      lease_key_ = random_token();
+      lease_key = lease_key_;
+    }
     params = params_;
   }
   if (role == "operator")
     log("operator lease to client " + std::to_string(s->id()) + " (" + s->remote() + ")");
   // Posted: it follows the hello.
   s->send(std::make_shared<const std::string>(teach_->program_message()));
-  return encode_hello(role, robot_json_, params, simulated_);
+  return encode_hello(role, robot_json_, params, simulated_, lease_key);
 }
 
 void StationServer::on_ws_close(WebSocketSession& s) {
@@ -201,6 +218,7 @@ void StationServer::on_ws_close(WebSocketSession& s) {
     closed_states_sent_ += s.states_sent();
     closed_states_dropped_ += s.dropped();
     was_operator = lease_.release(s.id());
+    if (was_operator) lease_key_.clear();
   }
   if (!was_operator) return;
   std::string line = "operator client " + std::to_string(s.id()) + " disconnected";
@@ -301,12 +319,16 @@ void StationServer::take_control(const std::shared_ptr<WebSocketSession>& s,
                           "not_operator: take_control needs the operator token (?token=...)"});
   }
   std::optional<ClientId> previous;
+  std::string lease_key;
   {
     std::lock_guard lock(mutex_);
+    const bool held_already = lease_.held_by(s->id());
     previous = lease_.take(s->id());
+    if (!held_already) lease_key_ = random_token();
+    lease_key = lease_key_;
   }
-  s->send(
-      std::make_shared<const std::string>(encode_ack(client_command_id, {{"role", "operator"}})));
+  s->send(std::make_shared<const std::string>(
+      encode_ack(client_command_id, {{"role", "operator"}, {"lease", lease_key}})));
   std::string line =
       "operator lease taken by client " + std::to_string(s->id()) + " (" + s->remote() + ")";
   if (previous) {
@@ -321,14 +343,16 @@ void StationServer::take_control(const std::shared_ptr<WebSocketSession>& s,
 void StationServer::broadcast_lease(std::string_view text) {
   const double t = channels_.state.load().t_s;
   std::optional<ClientId> holder;
+  std::string key;
   {
     std::lock_guard lock(mutex_);
     holder = lease_.holder();
+    key = lease_key_;
   }
   for (const auto& s : sessions()) {
     const bool mine = holder == s->id();
-    s->send(std::make_shared<const std::string>(
-        encode_lease_event(t, mine ? "operator" : "viewer", holder.value_or(0), text)));
+    s->send(std::make_shared<const std::string>(encode_lease_event(
+        t, mine ? "operator" : "viewer", holder.value_or(0), text, mine ? key : "")));
   }
 }
 
@@ -344,6 +368,11 @@ void StationServer::submit(controller::Command command, CommandDone done) {
   CommandOutcome o;
   o.kind = CommandOutcome::Kind::kQueueFull;
   done(o);
+}
+
+std::optional<store::StoreHealth> StationServer::store_health() const {
+  if (!config_.store_health) return std::nullopt;
+  return config_.store_health();
 }
 
 rt::StateSnapshot StationServer::latest_state() const {

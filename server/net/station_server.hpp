@@ -48,6 +48,8 @@ struct ServerConfig {
   ProgramRepository* programs = nullptr;
   // Lease changes and other operator actions, one line each. Default: standard error.
   std::function<void(std::string_view)> log;
+  // The session store's health for /api/status, /metrics and the UI (none: no store).
+  std::function<store::StoreHealth()> store_health;
 };
 
 // The operator station server: one port for HTTP (REST, static files, /metrics) and the
@@ -75,6 +77,8 @@ class StationServer final : private SessionHost, private ApiBackend {
   // The page to open, with the operator token: http://host:port/?token=...
   [[nodiscard]] std::string url() const;
   [[nodiscard]] ServerCounters counters() const override;
+  // The operator lease as REST routes check it (refuse_without_lease(), lease_gate.hpp).
+  [[nodiscard]] const LeaseAuthority& lease_authority() const noexcept { return *this; }
   // CPU time consumed by the io threads so far (CLOCK_THREAD_CPUTIME_ID).
   [[nodiscard]] double io_cpu_seconds() const;
 
@@ -94,6 +98,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   const std::filesystem::path& web_root() const override { return web_root_; }
   const OriginPolicy& origin_policy() const override { return policy_; }
   bool operator_token(std::string_view token) const override;
+  bool lease_key_valid(std::string_view key, std::optional<LeaseHolder>& holder) const override;
   void count_http_request() noexcept override { http_requests_.fetch_add(1); }
   std::string on_ws_open(const std::shared_ptr<WebSocketSession>& s) override;
   void on_ws_message(const std::shared_ptr<WebSocketSession>& s, std::string_view text) override;
@@ -104,6 +109,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   controller::ParamSet params() const override;
   nlohmann::json clients_json() const override;
   bool simulated() const override { return simulated_; }
+  std::optional<store::StoreHealth> store_health() const override;
   void submit(controller::Command command, CommandDone done) override;
 
   void take_control(const std::shared_ptr<WebSocketSession>& s, std::uint64_t client_command_id);
@@ -144,6 +150,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   mutable std::mutex mutex_;  // everything below; also serialises pushes into the command ring
   std::map<ClientId, Client> clients_;
   OperatorLease lease_;
+  std::string lease_key_;  // random, new whenever the lease moves; empty while it is free
   controller::ParamSet params_;
   std::unordered_map<std::uint64_t, Pending> pending_;
   std::uint64_t next_command_id_ = 1;

@@ -382,11 +382,16 @@ TEST(StationServer, ServesStatusParamsAndMetricsOverRest) {
   EXPECT_EQ(http_request(live.port(), http::verb::get, "/api/nothing").status, 404);
 }
 
-TEST(StationServer, ChangesAParameterOverRestOnlyWithTheBearerToken) {
+TEST(StationServer, ChangesAParameterOverRestOnlyWithTheBearerTokenAndTheLease) {
   LiveStation live;
   const std::string body = R"({"value":0.5})";
+  WsClient holder(live.port());  // holds the operator lease; REST presents its key
+  ASSERT_EQ(holder.connect(live.operator_path()), 101);
+  const auto hello = holder.read_type("hello");
+  ASSERT_TRUE(hello);
   const std::map<std::string, std::string> bearer = {
-      {"Authorization", std::string("Bearer ") + kTestToken}};
+      {"Authorization", std::string("Bearer ") + kTestToken},
+      {"X-Krhr-Lease", (*hello)["lease"].get<std::string>()}};
   EXPECT_EQ(http_request(live.port(), http::verb::put, "/api/params/torque_limit", body).status,
             401);
   EXPECT_EQ(http_request(live.port(), http::verb::put, "/api/params/torque_limit", body,

@@ -3,6 +3,7 @@ import { Connection } from './connection.mjs';
 import { $$ } from './dom.mjs';
 import { startFrameLoop } from './frame_loop.mjs';
 import { setupHeader } from './header.mjs';
+import { setupStoreBanner } from './store_banner.mjs';
 import { StationModel } from './model.mjs';
 import { OperatePage } from './pages/operate.mjs';
 import { ReviewPage } from './pages/review.mjs';
@@ -27,6 +28,7 @@ const pages = {
   system: new SystemPage(document.getElementById('page-system'), context),
 };
 setupHeader(connection, model);
+setupStoreBanner();
 
 let current = null;
 onRoute(({ page, params }) => {

@@ -4,6 +4,8 @@
 // Events (EventTarget): 'hello', 'role', 'params' {detail: name|null}, 'program', 'event'
 // {detail: event}, 'ack' {detail: ack}, 'error' {detail: error}.
 
+import { setRestLease } from './rest.mjs';
+
 const MAX_EVENTS = 300;
 
 export class StationModel extends EventTarget {
@@ -58,6 +60,7 @@ export class StationModel extends EventTarget {
     switch (m.type) {
       case 'hello':
         this.hello = m;
+        setRestLease(m.lease);
         this.params = new Map(m.params.map((p) => [p.name, { ...p }]));
         this.emit('hello', m);
         this.emit('params', null);
@@ -71,7 +74,10 @@ export class StationModel extends EventTarget {
       case 'event':
         this.events.push(m);
         if (this.events.length > MAX_EVENTS) this.events.splice(0, this.events.length - MAX_EVENTS);
-        if (m.kind === 'lease' && m.role) this.#setRole(m.role);
+        if (m.kind === 'lease' && m.role) {
+          this.#setRole(m.role);
+          setRestLease(m.lease);
+        }
         if (m.kind === 'param_change' && this.params.has(m.name) && Number.isFinite(m.new)) {
           this.params.get(m.name).value = m.new;
           this.emit('params', m.name);
@@ -80,6 +86,7 @@ export class StationModel extends EventTarget {
         break;
       case 'ack':
         if (m.role === 'operator') this.#setRole('operator');
+        if (m.lease) setRestLease(m.lease);
         if (m.name && Number.isFinite(m.value) && this.params.has(m.name)) {
           this.params.get(m.name).value = m.value;
           this.emit('params', m.name);

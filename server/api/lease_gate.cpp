@@ -1,0 +1,63 @@
+#include "server/api/lease_gate.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "server/api/rest_api.hpp"
+
+namespace krhr::server {
+
+std::optional<std::string_view> bearer_token(const HttpRequest& req) {
+  const auto auth = req.find(http::field::authorization);
+  if (auth == req.end()) return std::nullopt;
+  const std::string_view value(auth->value().data(), auth->value().size());
+  constexpr std::string_view kScheme = "Bearer ";
+  if (value.size() <= kScheme.size() || value.substr(0, kScheme.size()) != kScheme) {
+    return std::nullopt;
+  }
+  return value.substr(kScheme.size());
+}
+
+std::optional<HttpResponse> refuse_without_lease(const HttpRequest& req,
+                                                 const LeaseAuthority& authority,
+                                                 std::string_view action) {
+  const auto token = bearer_token(req);
+  if (!token) {
+    HttpResponse res =
+        json_error(req, http::status::unauthorized, "unauthorized", "",
+                   std::string(action) + " needs Authorization: Bearer <operator token>");
+    res.set(http::field::www_authenticate, "Bearer");
+    return res;
+  }
+  if (!authority.operator_token(*token)) {
+    return json_error(req, http::status::forbidden, "forbidden", "",
+                      "the bearer token is not the operator token");
+  }
+  const auto lease = req.find(boost::beast::string_view(kLeaseHeader.data(), kLeaseHeader.size()));
+  const std::string_view key = lease == req.end()
+                                   ? std::string_view()
+                                   : std::string_view(lease->value().data(), lease->value().size());
+  std::optional<LeaseHolder> holder;
+  if (authority.lease_key_valid(key, holder)) return std::nullopt;
+  std::string message = std::string(action) + " needs the operator lease: ";
+  nlohmann::json who = nullptr;
+  if (holder) {
+    message += "client " + std::to_string(holder->client) + " (" + holder->remote +
+               ") holds it; only its lease key (" + std::string(kLeaseHeader) +
+               " header, from its hello or take_control ack on /ws) may write, or take control "
+               "over /ws first";
+    who = {{"client", holder->client}, {"remote", holder->remote}};
+  } else {
+    message +=
+        "nobody holds it; connect to /ws with the operator token and send the lease key "
+        "of its hello in the " +
+        std::string(kLeaseHeader) + " header";
+  }
+  HttpResponse res = json_response(req, http::status::conflict,
+                                   {{"error", "not_operator"},
+                                    {"field", std::string(kLeaseHeader)},
+                                    {"message", message},
+                                    {"holder", who}});
+  return res;
+}
+
+}  // namespace krhr::server
