@@ -10,6 +10,7 @@ add_library(krhr_server STATIC
   api/metrics.cpp
   api/lease_gate.cpp
   api/operator_lease.cpp
+  api/response_budget.cpp
   api/rest_api.cpp
   api/router.cpp
   api/session_routes.cpp

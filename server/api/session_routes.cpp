@@ -19,6 +19,8 @@
 
 #include "server/api/command_parser.hpp"
 #include "server/api/json_depth.hpp"
+#include "server/api/lease_gate.hpp"
+#include "server/api/response_budget.hpp"
 #include "server/api/rest_api.hpp"
 #include "server/api/token.hpp"
 #include "server/store/field_groups.hpp"
@@ -258,16 +260,12 @@ void only_keys(const json& object, const std::string& prefix,
 }
 
 void require_operator(const HttpRequest& req, const std::string& token, std::string_view what) {
-  const auto it = req.find(http::field::authorization);
-  const std::string_view value = it == req.end()
-                                     ? std::string_view()
-                                     : std::string_view(it->value().data(), it->value().size());
-  constexpr std::string_view kScheme = "Bearer ";
-  if (value.size() <= kScheme.size() || value.substr(0, kScheme.size()) != kScheme) {
+  const auto bearer = bearer_token(req);
+  if (!bearer) {
     throw RequestError{http::status::unauthorized, "unauthorized", "",
                        std::string(what) + " needs Authorization: Bearer <operator token>"};
   }
-  if (!tokens_equal(token, value.substr(kScheme.size()))) {
+  if (!tokens_equal(token, *bearer)) {
     throw RequestError{http::status::forbidden, "forbidden", "",
                        "the bearer token is not the operator token"};
   }
@@ -427,6 +425,8 @@ json details_json(const store::SessionDetails& d) {
   out["log_hz"] = optional_json(d.log_hz);
   out["event_count"] = d.event_count;
   out["black_box_count"] = d.black_box_count;
+  out["samples_lost"] = d.samples_lost;
+  out["end_detail"] = d.end_detail;
   return out;
 }
 
@@ -462,7 +462,10 @@ json series_json(const store::SampleSeries& s, bool with_mode) {
 struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
   using Job = std::function<void(store::SessionStore&)>;
 
-  explicit Impl(SessionApiOptions o) : options(std::move(o)), store(options.db_path) {}
+  explicit Impl(SessionApiOptions o)
+      : options(std::move(o)),
+        store(options.db_path),
+        budget(options.max_heavy_requests, options.max_heavy_bytes) {}
 
   // Queues a job for the worker; false when the queue is full or the API stopped.
   bool post(Job job) {
@@ -556,15 +559,54 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
     });
   }
 
+  // A heavy request's slot in the budget, or the 503 that says it is exhausted.
+  ResponseBudget::Ticket admit_heavy(const HttpRequest& req, const Reply& reply) {
+    auto ticket = budget.admit();
+    if (!ticket) reply(budget_exhausted(req));
+    return ticket;
+  }
+
+  HttpResponse budget_exhausted(const HttpRequest& req) const {
+    return json_error(req, http::status::service_unavailable, "busy", "",
+                      "too many large responses are being served (at most " +
+                          std::to_string(budget.max_requests()) + " requests and " +
+                          std::to_string(budget.max_bytes() >> 20) +
+                          " MiB at once, clients that do not read included); retry later");
+  }
+
+  // `body` streamed while it fits the budget, else 503.
+  AnyResponse budgeted(const HttpRequest& head, std::string body,
+                       const ResponseBudget::Ticket& ticket) {
+    if (!budget.reserve(ticket, body.size())) return budget_exhausted(head);
+    return streamed_json(head, http::status::ok, std::move(body), ticket);
+  }
+
   void get_events(const HttpRequest& req, const PathParams& params, const Reply& reply) {
-    (void)query_params(req, {});
+    const QueryParams query = query_params(req, {"limit", "after"});
     const std::int64_t id = path_id(params, "session");
-    serve(req, reply, [id](store::SessionStore& s, const HttpRequest& head) {
-      json events = json::array();
-      for (const store::EventRecord& e : s.events(id))
-        events.push_back(event_json(e));
-      return json_response(head, http::status::ok, {{"events", std::move(events)}});
-    });
+    const auto limit_text = param(query, "limit");
+    const auto limit = static_cast<std::size_t>(
+        limit_text ? parse_whole("limit", *limit_text, 1,
+                                 static_cast<std::int64_t>(options.max_events_per_page))
+                   : static_cast<std::int64_t>(options.max_events_per_page));
+    std::optional<std::int64_t> after;
+    if (const auto after_text = param(query, "after")) {
+      after = parse_whole("after", *after_text, 1, std::numeric_limits<std::int64_t>::max() / 2);
+    }
+    auto ticket = admit_heavy(req, reply);
+    if (!ticket) return;
+    serve(req, reply,
+          [this, id, after, limit, ticket](store::SessionStore& s, const HttpRequest& head) {
+            const store::EventPage page = s.events_page(id, after, limit);
+            json events = json::array();
+            for (const store::EventRecord& e : page.events)
+              events.push_back(event_json(e));
+            const json body = {{"events", std::move(events)},
+                               {"next", page.next ? json(*page.next) : json(nullptr)},
+                               {"limit", limit}};
+            return budgeted(head, body.dump(-1, ' ', false, json::error_handler_t::replace),
+                            ticket);
+          });
   }
 
   void get_samples(const HttpRequest& req, const PathParams& params, const Reply& reply) {
@@ -577,12 +619,34 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
         max_text ? parse_whole("max_points", *max_text, kMinMaxPoints, kMaxMaxPoints)
                  : kDefaultMaxPoints);
     const bool with_mode = includes_text_fields(fields);
+    // Every row carries t and one number per column (the mode counts as one).
+    std::size_t columns = 1 + (with_mode ? 1 : 0);
+    for (const store::FieldGroup* g : store::resolve_field_groups(fields))
+      columns += g->is_text ? 0 : g->columns.size();
+    auto ticket = admit_heavy(req, reply);
+    if (!ticket) return;
     serve(req, reply,
-          [id, range, fields = std::move(fields), max_points, with_mode](store::SessionStore& s,
-                                                                         const HttpRequest& head) {
+          [this, id, range, fields = std::move(fields), max_points, with_mode, columns, ticket](
+              store::SessionStore& s, const HttpRequest& head) {
+            // Counted before anything is read: a response never holds more than its cap.
+            const std::size_t rows = std::min(max_points, s.sample_rows(id, range.from, range.to));
+            if (rows * columns > options.max_sample_values) {
+              throw invalid("max_points",
+                            std::to_string(rows) + " rows of " + std::to_string(columns) +
+                                " numbers are more than the " +
+                                std::to_string(options.max_sample_values) +
+                                " one response may hold: ask for fewer points or fields (at "
+                                "most " +
+                                std::to_string(options.max_sample_values / columns) +
+                                " points with these), a shorter range, or export.csv, which "
+                                "streams any amount");
+            }
             const store::SampleSeries series =
                 s.samples(id, range.from, range.to, fields, max_points);
-            return json_response(head, http::status::ok, series_json(series, with_mode));
+            return budgeted(
+                head,
+                series_json(series, with_mode).dump(-1, ' ', false, json::error_handler_t::replace),
+                ticket);
           });
   }
 
@@ -601,9 +665,13 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
     state->range = parse_range(query);
     state->fields = parse_fields(query);
     const std::size_t piece_bytes = options.csv_piece_bytes;
+    // An export holds about one piece at a time, for as long as it streams.
+    auto ticket = admit_heavy(req, reply);
+    if (!ticket) return;
+    if (!budget.reserve(ticket, piece_bytes)) return reply(budget_exhausted(req));
     serve(req, reply,
-          [self = shared_from_this(), state, piece_bytes](store::SessionStore& s,
-                                                          const HttpRequest& head) -> AnyResponse {
+          [self = shared_from_this(), state, piece_bytes, ticket](
+              store::SessionStore& s, const HttpRequest& head) -> AnyResponse {
             // The header first: a bad request or an unknown session is still a JSON error.
             (void)s.export_csv_chunk(state->id, state->range.from, state->range.to, state->fields,
                                      state->cursor, state->header, piece_bytes);
@@ -615,7 +683,7 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
                          "attachment; filename=\"session-" + std::to_string(state->id) + ".csv\"");
             res.head.set(http::field::cache_control, "no-store");
             res.head.keep_alive(head.keep_alive());
-            res.next = [self, state, piece_bytes](StreamedResponse::Piece piece) {
+            res.next = [self, state, piece_bytes, ticket](StreamedResponse::Piece piece) {
               if (!state->header.empty()) {
                 std::string first = std::move(state->header);
                 state->header.clear();
@@ -747,6 +815,7 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
 
   SessionApiOptions options;
   store::SessionStore store;  // the worker's only, once it runs
+  ResponseBudget budget;
 
   std::mutex mutex;  // the queue below
   std::condition_variable wake;

@@ -27,13 +27,20 @@ struct SessionApiOptions {
   std::function<void(std::string_view name, std::string_view text)> on_operator_action;
   std::size_t max_queued = 64;               // requests waiting for the store; more get 503
   std::size_t csv_piece_bytes = 256 * 1024;  // one piece of a streamed CSV export
+  // Heavy reads (samples, events, CSV exports; ResponseBudget): at most this many at once,
+  // queued, being built or waiting for a client to read them, holding at most this much.
+  std::size_t max_heavy_requests = 8;
+  std::size_t max_heavy_bytes = 32 << 20;
+  // One samples response holds at most this many numbers (t and every column, per row).
+  std::size_t max_sample_values = 400'000;
+  std::size_t max_events_per_page = 5000;  // also the default `limit`
 };
 
 // The REST endpoints of the session store (issue 7) and of the programs (issue 6):
 //
 //   GET    /api/sessions?page=&per_page=            newest first
 //   GET    /api/sessions/{id}
-//   GET    /api/sessions/{id}/events
+//   GET    /api/sessions/{id}/events?limit=&after=                     paged, time order
 //   GET    /api/sessions/{id}/samples?from=&to=&fields=&max_points=   min/max decimated
 //   GET    /api/sessions/{id}/export.csv?from=&to=&fields=            streamed (chunked)
 //   PATCH  /api/sessions/{id}        {"notes": text}                   operator
@@ -44,7 +51,8 @@ struct SessionApiOptions {
 // The store is a connection of its own (WAL lets it read while the session writer writes),
 // used by one worker thread only: requests are checked on the io thread, queued (bounded),
 // answered from the worker, so no query ever blocks an io thread or the telemetry. A CSV
-// export is a series of short queries, one per piece, interleaved with other requests.
+// export is a series of short queries, one per piece, interleaved with other requests. The
+// heavy reads share a ResponseBudget, so clients that never read cost bounded memory.
 //
 // Errors are {"error": code, "field": field, "message": text}: 400 invalid (the field named, and
 // what is allowed), 401/403 without or with a wrong bearer token, 404 not_found, 409 conflict,

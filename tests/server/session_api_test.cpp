@@ -93,10 +93,13 @@ class SessionApiTest : public ::testing::Test {
       const std::lock_guard lock(actions_mutex_);
       actions_.emplace_back(name);
     };
+    customize(options);
     api_ = std::make_unique<server::SessionApi>(std::move(options));
     api_->add_routes(server_->router_for_setup());
     server_->start();
   }
+
+  virtual void customize(server::SessionApiOptions&) {}
 
   void TearDown() override {
     server_->stop();
@@ -229,6 +232,60 @@ TEST_F(SessionApiTest, EventsComeInTimeOrderWithWhoDidThem) {
   }
   EXPECT_TRUE(get(session_path(running_id_, "/events")).json()["events"].empty());
   expect_error(get(session_path(999, "/events")), 404, "id", "999");
+}
+
+TEST_F(SessionApiTest, EventsComeInPagesWithACursorInTimeOrder) {
+  const json all = get(session_path(old_id_, "/events")).json();
+  ASSERT_EQ(all["events"].size(), 3u);
+  EXPECT_TRUE(all["next"].is_null()) << "everything fits the default page";
+  EXPECT_EQ(all["limit"], 5000);
+  std::vector<json> paged;
+  std::string query = "/events?limit=2";
+  for (int page = 0; page < 10; ++page) {
+    const auto r = get(session_path(old_id_, query));
+    ASSERT_EQ(r.status, 200) << r.body;
+    const json body = r.json();
+    EXPECT_LE(body["events"].size(), 2u);
+    for (const auto& e : body["events"])
+      paged.push_back(e);
+    if (body["next"].is_null()) break;
+    EXPECT_EQ(body["next"], body["events"].back()["id"]);
+    query = "/events?limit=2&after=" + std::to_string(body["next"].get<std::int64_t>());
+  }
+  ASSERT_EQ(paged.size(), 3u);
+  for (std::size_t i = 0; i < paged.size(); ++i)
+    EXPECT_EQ(paged[i], all["events"][i]) << i;
+  expect_error(get(session_path(old_id_, "/events?limit=0")), 400, "limit", "1..5000");
+  expect_error(get(session_path(old_id_, "/events?limit=5001")), 400, "limit", "1..5000");
+  expect_error(get(session_path(old_id_, "/events?after=999999")), 400, "",
+               "not an event of session");
+  expect_error(get(session_path(old_id_, "/events?page=2")), 400, "page", "allowed: limit, after");
+}
+
+TEST_F(SessionApiTest, LargeResponsesAreSentInPieces) {
+  // 4000 rows of every column: 4000 x 59 numbers = 236 000, under the 400 000 cap.
+  const auto all = get(session_path(old_id_, "/samples?max_points=100000"));
+  ASSERT_EQ(all.status, 200) << all.body.substr(0, 300);
+  EXPECT_EQ(all.json()["t"].size(), 4000u);
+  EXPECT_EQ(all.headers.at("Transfer-Encoding"), "chunked");
+}
+
+// The same store with a cap of 10 000 numbers per samples response.
+class SessionApiCapTest : public SessionApiTest {
+  void customize(server::SessionApiOptions& o) override { o.max_sample_values = 10000; }
+};
+
+TEST_F(SessionApiCapTest, ASamplesResponseHoldsAtMostItsCapAndSaysWhatFits) {
+  // 4000 rows x 59 numbers: refused before the rows are read, saying how many points fit.
+  expect_error(get(session_path(old_id_, "/samples?max_points=100000")), 400, "max_points",
+               "4000 rows of 59 numbers are more than the 10000 one response may hold: ask for "
+               "fewer points or fields (at most 169 points with these)");
+  // 2000 points of p (and t): 8000 numbers.
+  const auto fits = get(session_path(old_id_, "/samples?fields=p&max_points=2000"));
+  ASSERT_EQ(fits.status, 200) << fits.body.substr(0, 300);
+  EXPECT_LE(fits.json()["t"].size(), 2000u);
+  // A short range needs few rows whatever max_points says.
+  EXPECT_EQ(get(session_path(old_id_, "/samples?from=1&to=1.05&max_points=100000")).status, 200);
 }
 
 TEST_F(SessionApiTest, SamplesAtFullRateAreTheStoredValues) {
