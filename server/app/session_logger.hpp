@@ -1,7 +1,9 @@
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -12,28 +14,48 @@
 #include "server/store/role.hpp"
 #include "server/store/session_store.hpp"
 #include "server/store/session_writer.hpp"
+#include "server/store/store_health.hpp"
+#include "server/store/store_maintenance.hpp"
+#include "server/store/store_reserve.hpp"
 
 namespace krhr::app {
 
-// The session of one run of the station: opened (closing a crashed predecessor) before the loop
-// starts, fed by the logger thread from the control thread's rings, closed with its end reason.
+struct LoggerOptions {
+  double log_hz = 250;  // samples per second to disk (0 = every cycle)
+  // Retention (age, size) at start and every `retention_period`; its watermark is set from
+  // min_free_bytes.
+  store::RetentionPolicy retention;
+  std::chrono::milliseconds retention_period{60'000};
+  std::uint64_t min_free_bytes = 64ULL << 20;  // below: old sessions go, then logging stops
+  std::uint64_t max_db_bytes = 0;              // the database's size cap (0 = none)
+  // Where logging stopped/resumed is told, one line each (the station: standard error).
+  std::function<void(const std::string&)> notice;
+};
+
+// The session of one run of the station: opened (the file checked first; a crashed
+// predecessor closed) before the loop starts, fed by the logger thread from the control
+// thread's rings, kept within its retention and free-space limits while it runs, closed with
+// its end reason (and what went wrong with the logging, if anything). The caller holds the
+// store's StoreLock for the logger's whole life.
 class SessionLogger {
  public:
-  // `sample_rate_hz`: the control rate (every cycle is a sample); `log_hz`: samples per second
-  // to disk (0 = every cycle).
+  // `sample_rate_hz`: the control rate (every cycle is a sample).
   SessionLogger(const std::filesystem::path& db_path, rt::StationChannels& channels,
-                const std::string& config_json, double sample_rate_hz, double log_hz);
+                const std::string& config_json, double sample_rate_hz, LoggerOptions options);
   ~SessionLogger();
   SessionLogger(const SessionLogger&) = delete;
   SessionLogger& operator=(const SessionLogger&) = delete;
 
-  // Deletes the oldest ended sessions beyond the policy; never the running one. Call before
-  // start() (it runs on the caller's thread and connection).
-  store::RetentionResult apply_retention(const store::RetentionPolicy& policy);
+  // Retention and the watermark once, on the caller's thread, before start(); never touches
+  // the running session.
+  store::RetentionResult apply_retention();
 
-  void start() { writer_->start(); }
-  // Drains what the control thread produced and closes the session.
-  void finish(store::EndReason reason);
+  // The writer thread and the periodic retention.
+  void start();
+  // Drains what the control thread produced and closes the session. Never throws: a session
+  // that cannot be closed (the disk is still full) is reported in the result ("" when closed)
+  // and will be closed as crashed at the next start.
+  std::string finish(store::EndReason reason) noexcept;
 
   // An operator action or lease change seen outside the control thread, as an
   // `operator_action` event of the session at the current session time. Thread-safe (the
@@ -47,13 +69,19 @@ class SessionLogger {
   [[nodiscard]] std::int64_t session_id() const noexcept { return id_; }
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
   [[nodiscard]] store::SessionWriter& writer() noexcept { return *writer_; }
+  [[nodiscard]] store::StoreHealth health() const;
 
  private:
+  [[nodiscard]] std::string end_detail() const;
+
   std::filesystem::path path_;
   rt::StationChannels& channels_;
+  LoggerOptions options_;
   store::SessionStore store_;
+  store::StoreReserve reserve_;  // room to close the session in when the disk is full
   std::int64_t id_ = 0;
   std::unique_ptr<store::SessionWriter> writer_;
+  std::unique_ptr<store::StoreMaintenance> maintenance_;
   bool finished_ = false;
 };
 

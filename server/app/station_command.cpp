@@ -23,6 +23,7 @@
 #include "server/net/origin_policy.hpp"
 #include "server/net/station_server.hpp"
 #include "server/store/database_path.hpp"
+#include "server/store/store_lock.hpp"
 #include "server/teach/store_program_repository.hpp"
 
 namespace krhr::app {
@@ -64,11 +65,24 @@ rt::StationSettings settings_from(const StationOptions& o, const std::string& co
   return s;
 }
 
-void apply_retention(SessionLogger& logger, const StationOptions& o) {
-  store::RetentionPolicy policy;
-  policy.max_total_bytes = static_cast<std::uint64_t>(std::llround(o.retention_max_mb * 1048576.0));
-  policy.max_age_days = o.retention_days;
-  const store::RetentionResult r = logger.apply_retention(policy);
+std::uint64_t mebibytes(double mb) {
+  return static_cast<std::uint64_t>(std::llround(mb * 1048576.0));
+}
+
+LoggerOptions logger_options(const StationOptions& o) {
+  LoggerOptions l;
+  l.log_hz = o.log_hz;
+  l.retention.max_total_bytes = mebibytes(o.retention_max_mb);
+  l.retention.max_age_days = o.retention_days;
+  l.retention_period = std::chrono::milliseconds(std::llround(o.retention_interval_s * 1000.0));
+  l.min_free_bytes = mebibytes(o.store_min_free_mb);
+  l.max_db_bytes = mebibytes(o.db_max_mb);
+  l.notice = [](const std::string& line) { std::cerr << "krhr: " << line << "\n"; };
+  return l;
+}
+
+void apply_retention(SessionLogger& logger) {
+  const store::RetentionResult r = logger.apply_retention();
   if (r.deleted_sessions.empty()) return;
   std::cout << "krhr: retention removed " << r.deleted_sessions.size() << " old session"
             << (r.deleted_sessions.size() == 1 ? "" : "s") << " (" << r.bytes_before / 1048576
@@ -123,6 +137,12 @@ int run_station(std::span<const std::string_view> args) {
                                       ? locate_data_path("config/robot.json").string()
                                       : options.config_path;
   rt::StationSettings settings = settings_from(options, config_path);
+  const std::filesystem::path db_path = options.db_path.empty()
+                                            ? store::default_database_path()
+                                            : std::filesystem::path(options.db_path);
+  // One station per database, before anything else touches it (or the drives): a second
+  // station is refused here, naming the owner. Held until every connection is closed.
+  const store::StoreLock store_lock(db_path);
   rt::Station station(std::move(settings));
   std::cout << "krhr " << KRHR_VERSION << ": " << (station.simulated() ? "simulated" : "real")
             << " robot, " << station.settings().drives.rate_hz << " Hz, config " << config_path
@@ -131,15 +151,12 @@ int run_station(std::span<const std::string_view> args) {
   for (const auto& line : station.bring_up_report().lines)
     std::cout << "  " << line << "\n";
 
-  const std::filesystem::path db_path = options.db_path.empty()
-                                            ? store::default_database_path()
-                                            : std::filesystem::path(options.db_path);
-  // Opening the session closes a crashed predecessor; retention follows, so it never sees an
-  // open session but the new one (which it never deletes).
+  // Opening the session checks the file and closes a crashed predecessor; retention follows, so
+  // it never sees an open session but the new one (which it never deletes).
   SessionLogger logger(db_path, station.channels(),
                        config::load_robot_config(config_path).raw.dump(),
-                       station.settings().drives.rate_hz, options.log_hz);
-  apply_retention(logger, options);
+                       station.settings().drives.rate_hz, logger_options(options));
+  apply_retention(logger);
   logger.start();
   std::cout << "krhr: session " << logger.session_id() << " recorded in " << db_path.string()
             << "\n";
@@ -153,6 +170,7 @@ int run_station(std::span<const std::string_view> args) {
     std::cerr << "krhr: " << line << "\n";
     logger.record_server_line(line);
   };
+  server_config.store_health = [&logger] { return logger.health(); };
   server::StationServer web(station, std::move(server_config));
   server::SessionApi session_api(session_api_options(station, web, logger, db_path));
   session_api.add_routes(web.router_for_setup());
@@ -193,7 +211,11 @@ int run_station(std::span<const std::string_view> args) {
   web.stop();
   const bool ended_in_fault = station.channels().state.load().mode == controller::Mode::kFault;
   station.shutdown();
-  logger.finish(ended_in_fault ? store::EndReason::kFaultExit : store::EndReason::kStopped);
+  if (const std::string problem =
+          logger.finish(ended_in_fault ? store::EndReason::kFaultExit : store::EndReason::kStopped);
+      !problem.empty()) {
+    std::cerr << "krhr: warning: " << problem << "\n";
+  }
   const rt::StateSnapshot last = station.channels().state.load();
   print_state(last);
   std::cout << "krhr: stopped after " << last.timing.cycles << " cycles, " << last.timing.overruns

@@ -109,10 +109,20 @@ options:
   --telemetry-hz HZ    state messages per second to each browser (1..500, default 100)
   --db FILE            session database (default: $XDG_DATA_HOME/krhr/krhr.db)
   --log-hz HZ          samples per second written to the database (default 250, 0 = all)
-  --retention-max-mb N keep the session database below N MiB in use: at start, the oldest
-                       ended sessions are deleted whole until it fits (default 2048, 0 = no limit)
-  --retention-days N   at start, delete sessions that ended more than N days ago (default 0 =
+  --retention-max-mb N keep the session database below N MiB in use: at start and every
+                       --retention-interval-s, the oldest ended sessions are deleted whole until
+                       it fits (default 2048, 0 = no limit)
+  --retention-days N   likewise, delete sessions that ended more than N days ago (default 0 =
                        keep them); the running session is never deleted
+  --retention-interval-s N
+                       how often retention and the free-space watermark run (default 60)
+  --store-min-free-mb N
+                       free-space watermark: below N MiB of room for the database the oldest
+                       ended sessions are deleted, and if that is not enough logging stops
+                       (the robot is unaffected) until there is room again (default 64;
+                       0 = only a full disk stops it)
+  --db-max-mb N        the database file never grows beyond N MiB (default 0 = no cap);
+                       reaching it is handled like a full disk
   --allow-non-rt       run real drives even when real-time scheduling is refused
   --rt-priority N      SCHED_FIFO priority of the control thread (1..99, default 80)
   --cpu N              pin the control thread to CPU N
@@ -180,6 +190,12 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
       o.retention_max_mb = parse_number(arg, next(), 0.0, 1e9);
     } else if (arg == "--retention-days") {
       o.retention_days = parse_number(arg, next(), 0.0, 1e6);
+    } else if (arg == "--retention-interval-s") {
+      o.retention_interval_s = parse_number(arg, next(), 0.1, 86400.0);
+    } else if (arg == "--store-min-free-mb") {
+      o.store_min_free_mb = parse_number(arg, next(), 0.0, 1e9);
+    } else if (arg == "--db-max-mb") {
+      o.db_max_mb = parse_number(arg, next(), 0.0, 1e9);
     } else if (arg == "--allow-non-rt") {
       flag();
       o.allow_non_rt = true;

@@ -26,6 +26,9 @@ struct StationOptions {
   double log_hz = 250;                 // --log-hz HZ (0 = every cycle)
   double retention_max_mb = 2048;      // --retention-max-mb N (MiB in use; 0 = no limit)
   double retention_days = 0;           // --retention-days N (by end time; 0 = no limit)
+  double retention_interval_s = 60;    // --retention-interval-s N: retention and watermark
+  double store_min_free_mb = 64;       // --store-min-free-mb N: the free-space watermark
+  double db_max_mb = 0;                // --db-max-mb N: the database's size cap (0 = none)
   bool allow_non_rt = false;           // --allow-non-rt
   int rt_priority = 80;                // --rt-priority 1..99
   int cpu = -1;                        // --cpu N

@@ -13,3 +13,13 @@ krhr_add_gtest(NAME station_command_test SOURCES station_command_test.cpp
 target_compile_definitions(station_command_test PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
 target_include_directories(station_command_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(station_command_test krhr)
+
+# The station's safety against bad configurations, second processes, full disks and clients
+# that never read (issue 13): the binary as child processes.
+foreach(name config_refusal_test store_owner_test full_disk_test bounded_reads_test)
+  krhr_add_gtest(NAME ${name} SOURCES ${name}.cpp
+                 LIBS krhr_store nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+  target_compile_definitions(${name} PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  add_dependencies(${name} krhr)
+endforeach()
