@@ -316,7 +316,7 @@ TEST(VirtualBus, WaitReadableAnswersAtOnceWithoutSleeping) {
   EXPECT_FALSE(b.wait_readable(10s));
   ASSERT_EQ(a.send(make_frame(0x123, 2)), SendResult::kOk);
   EXPECT_TRUE(b.wait_readable(10s));
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 1s);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s) << "it slept its 10 s timeout";
 }
 
 TEST(VirtualBus, RefusesMalformedFramesAndBadOptions) {

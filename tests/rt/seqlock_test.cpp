@@ -26,7 +26,12 @@ TEST(SeqLock, ReturnsWhatWasStoredLast) {
 TEST(SeqLock, ReaderNeverSeesATornValueWhileTheWriterRuns) {
   krhr::rt::SeqLock<Payload> lock;
   std::atomic<bool> done{false};
+  std::atomic<bool> reading{false};
   std::thread writer([&] {
+    // The reader must be reading before the writer starts (on a loaded machine the writer could
+    // otherwise finish before the reader is ever scheduled).
+    while (!reading.load())
+      std::this_thread::yield();
     Payload p;
     for (std::uint64_t i = 1; i <= 200000; ++i) {
       p.n = i;
@@ -39,6 +44,7 @@ TEST(SeqLock, ReaderNeverSeesATornValueWhileTheWriterRuns) {
   bool monotonic = true;
   while (!done) {
     const Payload p = lock.load();
+    reading = true;
     for (double c : p.copies)
       torn += c != static_cast<double>(p.n);
     monotonic = monotonic && p.n >= last;

@@ -20,7 +20,8 @@ namespace http = boost::beast::http;
 namespace websocket = boost::beast::websocket;
 using namespace std::chrono_literals;
 
-// A WebSocket client over loopback for tests: its own io_context, every wait bounded.
+// A WebSocket client over loopback for tests: its own io_context, every wait bounded (by 30 s
+// unless said otherwise: generous, so that a loaded machine's stalls never fail a test).
 class WsClient {
  public:
   explicit WsClient(unsigned short port) : port_(port), ws_(ioc_) {}
@@ -46,12 +47,12 @@ class WsClient {
                           result = ec;
                           done = true;
                         });
-    run_until(done, 5s);
+    run_until(done, 30s);
     return static_cast<int>(response_.result_int());
   }
 
   // The next message as text; nothing on timeout or when the connection ended.
-  std::optional<std::string> read_text(std::chrono::milliseconds timeout = 2000ms) {
+  std::optional<std::string> read_text(std::chrono::milliseconds timeout = 30s) {
     if (!read_pending_) {
       read_pending_ = true;
       read_done_ = false;
@@ -71,7 +72,7 @@ class WsClient {
     return beast::buffers_to_string(buffer_.data());
   }
 
-  std::optional<nlohmann::json> read_json(std::chrono::milliseconds timeout = 2000ms) {
+  std::optional<nlohmann::json> read_json(std::chrono::milliseconds timeout = 30s) {
     auto text = read_text(timeout);
     if (!text) return std::nullopt;
     return nlohmann::json::parse(*text);
@@ -79,7 +80,7 @@ class WsClient {
 
   // The next message of `type`, skipping others (states arrive all the time).
   std::optional<nlohmann::json> read_type(const std::string& type,
-                                          std::chrono::milliseconds timeout = 3000ms) {
+                                          std::chrono::milliseconds timeout = 30s) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
       auto m = read_json(std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -92,7 +93,7 @@ class WsClient {
 
   // The ack or error answering command `id`.
   std::optional<nlohmann::json> reply_to(std::uint64_t id,
-                                         std::chrono::milliseconds timeout = 3000ms) {
+                                         std::chrono::milliseconds timeout = 30s) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
       auto m = read_json(std::chrono::duration_cast<std::chrono::milliseconds>(

@@ -15,7 +15,8 @@ export function note(text) {
 }
 
 // Polls fn() until it returns a truthy value; returns it, or throws after timeoutMs.
-export async function waitFor(fn, what, { timeoutMs = 10000, intervalMs = 100 } = {}) {
+// Generous by default: a loaded machine stalls the browser and the station now and then.
+export async function waitFor(fn, what, { timeoutMs = 30000, intervalMs = 100 } = {}) {
   const end = Date.now() + timeoutMs;
   let last;
   for (;;) {

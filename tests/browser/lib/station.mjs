@@ -14,7 +14,7 @@ export async function startStation(krhr, { duration = 120, extraArgs = [], web =
   const child = spawn(krhr, args, { stdio: ['ignore', 'pipe', 'pipe'] });
   let output = '';
   const url = await new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error(`krhr printed no URL within 20 s:\n${output}`)), 20000);
+    const timer = setTimeout(() => reject(new Error(`krhr printed no URL within 60 s:\n${output}`)), 60000);
     const onData = (chunk) => {
       output += chunk;
       const m = URL_LINE.exec(output);

@@ -21,7 +21,7 @@ export const command = (page, name, args = {}) => page.evaluate(([n, a]) =>
   window.krhr.connection.send(n, a).then((ack) => ({ ok: true, ack }),
     (e) => ({ ok: false, code: e.code, field: e.field, message: e.message })), [name, args]);
 
-export async function waitMode(page, mode, timeoutMs = 10000) {
+export async function waitMode(page, mode, timeoutMs = 30000) {
   await waitFor(async () => (await stateOf(page))?.mode === mode, `mode ${mode}`, { timeoutMs });
 }
 

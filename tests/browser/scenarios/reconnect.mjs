@@ -17,7 +17,7 @@ export async function run({ station, newPage, shot, restartStation }) {
 
   const again = await restartStation({ port, extraArgs: ['--token', token] });
   const seq0 = await page.evaluate(() => window.krhr.connection.stateCount);
-  await waitFor(() => page.evaluate(() => window.krhr.connection.open && window.krhr.model.role === 'operator'), 'the reconnection', { timeoutMs: 15000 });
+  await waitFor(() => page.evaluate(() => window.krhr.connection.open && window.krhr.model.role === 'operator'), 'the reconnection', { timeoutMs: 30000 });
   await waitFor(async () => (await page.evaluate(() => window.krhr.connection.stateCount)) > seq0 + 20, 'states again');
   check(!(await page.isVisible('#banner-offline')), 'the banner goes away after the reconnection', `station ${again.base}`);
   check(await page.isEnabled('#hdr-stop'), 'the page is the operator again');

@@ -32,7 +32,7 @@ export async function run({ station, newPage, shot }) {
   await row.waitFor();
   check(/running/.test(await row.textContent()), 'the sessions list shows the current session as running');
 
-  await waitFor(() => page.evaluate(() => window.krhr.pages.review.plots.pointCount > 0), 'plotted points', { timeoutMs: 15000 });
+  await waitFor(() => page.evaluate(() => window.krhr.pages.review.plots.pointCount > 0), 'plotted points', { timeoutMs: 30000 });
   const points = await page.evaluate(() => window.krhr.pages.review.plots.pointCount);
   const plots = await page.locator('#page-review .uplot').count();
   check(plots >= 4 && points > 100, 'the session plots draw points', `${plots} plots, ${points} points`);
@@ -69,7 +69,7 @@ export async function run({ station, newPage, shot }) {
 
   const { page: second } = await newPage();
   await second.goto(link);
-  await waitFor(() => second.evaluate(() => window.krhr?.pages.review.pinnedT != null && window.krhr.pages.review.plots.pointCount > 0), 'the review link opened', { timeoutMs: 15000 });
+  await waitFor(() => second.evaluate(() => window.krhr?.pages.review.pinnedT != null && window.krhr.pages.review.plots.pointCount > 0), 'the review link opened', { timeoutMs: 30000 });
   const opened = await second.evaluate(() => window.krhr.pages.review.pinnedT);
   check(Math.abs(opened - pinned) < 1e-3, 'a review link opens the same instant', `t = ${opened.toFixed(3)} s`);
   await second.context().close();

@@ -86,7 +86,7 @@ export async function run({ station, newPage, shot }) {
     }, 10);
   });
   await page.click('#page-teach [data-ref="play"]');
-  await waitFor(() => page.evaluate(() => window.__modes.includes('playback')), 'mode playback', { timeoutMs: 5000 });
+  await waitFor(() => page.evaluate(() => window.__modes.includes('playback')), 'mode playback', { timeoutMs: 30000 });
   check(true, 'Play: the mode goes to playback');
   await shot(page, 'teach-playback');
   await waitFor(() => page.evaluate(() => {

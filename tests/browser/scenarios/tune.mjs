@@ -52,7 +52,7 @@ export async function run({ station, newPage, shot }) {
     const stored = await waitFor(async () => {
       const r = await station.api('GET', `/api/sessions/${current.id}/events`);
       return r.json?.events?.find((e) => e.kind === 'param_change' && e.name === DAMPING);
-    }, 'the stored param_change event', { timeoutMs: 5000 });
+    }, 'the stored param_change event', { timeoutMs: 30000 });
     check(Math.abs(stored.new_value - value) < 1e-12, 'the change is in the session events', `session ${current.id}`);
   }
 
