@@ -10,10 +10,13 @@ add_library(krhr_server STATIC
   api/mcap_export_route.cpp
   api/messages.cpp
   api/metrics.cpp
+  api/lease_gate.cpp
   api/operator_lease.cpp
+  api/response_budget.cpp
   api/rest_api.cpp
   api/router.cpp
   api/session_routes.cpp
+  api/store_status.cpp
   api/token.cpp
   net/foxglove_hub.cpp
   net/foxglove_session.cpp
