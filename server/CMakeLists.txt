@@ -2,29 +2,37 @@ add_subdirectory(store)
 
 # krhr_server: the operator station server (HTTP + WebSocket on one port, REST, telemetry).
 find_package(Boost 1.74 REQUIRED)
+find_package(OpenSSL REQUIRED)
 add_library(krhr_server STATIC
+  api/auth_throttle.cpp
   api/command_parser.cpp
   api/json_depth.cpp
   api/kinematics_routes.cpp
   api/messages.cpp
   api/metrics.cpp
   api/operator_lease.cpp
+  api/peer_key.cpp
   api/rest_api.cpp
   api/router.cpp
   api/session_routes.cpp
   api/token.cpp
+  net/connection_limits.cpp
   net/http_session.cpp
   net/listener.cpp
   net/origin_policy.cpp
+  net/self_signed_certificate.cpp
   net/static_files.cpp
   net/station_server.cpp
+  net/tls_context.cpp
   net/websocket_session.cpp
   teach/program_json.cpp
   teach/teach_session.cpp
 )
 target_include_directories(krhr_server PUBLIC ${PROJECT_SOURCE_DIR})
+# OpenSSL: TLS of the server (Beast's ssl_stream in its headers) and `krhr tls-selfsigned`.
 target_link_libraries(krhr_server PUBLIC krhr_station krhr_config krhr_store Boost::headers
                                          nlohmann_json::nlohmann_json Threads::Threads
+                                         OpenSSL::SSL OpenSSL::Crypto
                                   PRIVATE krhr_build_flags)
 
 add_subdirectory(app)
