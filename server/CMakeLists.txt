@@ -24,6 +24,7 @@ add_library(krhr_server STATIC
   net/static_files.cpp
   net/station_server.cpp
   net/tls_context.cpp
+  net/tls_detector.cpp
   net/websocket_session.cpp
   teach/program_json.cpp
   teach/teach_session.cpp

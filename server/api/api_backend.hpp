@@ -34,6 +34,14 @@ struct ServerCounters {
   std::uint64_t command_timeouts = 0;
   std::uint64_t http_requests = 0;
   double io_cpu_s = 0;  // CPU time of the io threads since start
+  // Connections (ConnectionLimiter) and tokens (OperatorAuth).
+  std::uint64_t connections_open = 0;
+  std::uint64_t connections_refused_total_cap = 0;
+  std::uint64_t connections_refused_address_cap = 0;
+  std::uint64_t connections_refused_no_descriptor = 0;
+  std::uint64_t accept_errors = 0;
+  std::uint64_t auth_failures = 0;   // wrong operator tokens
+  std::uint64_t auth_throttled = 0;  // tokens not checked: their address had to wait
 };
 
 // What the REST handlers need from the server (the seam that keeps them testable).
@@ -45,8 +53,8 @@ class ApiBackend {
   [[nodiscard]] virtual ServerCounters counters() const = 0;
   [[nodiscard]] virtual nlohmann::json clients_json() const = 0;
   [[nodiscard]] virtual bool simulated() const = 0;
-  // Whether `bearer` is the operator token (constant-time).
-  [[nodiscard]] virtual bool operator_token(std::string_view bearer) const = 0;
+  // The operator token (compare with check_bearer() of token.hpp).
+  [[nodiscard]] virtual std::string_view operator_token() const = 0;
   // Sends a command to the control thread; `done` runs once, on an io thread.
   virtual void submit(controller::Command command, CommandDone done) = 0;
 };

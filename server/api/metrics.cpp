@@ -94,6 +94,23 @@ std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c)
            static_cast<double>(c.http_requests));
   w.metric("krhr_server_cpu_seconds_total", "counter", "CPU time of the server's io threads.",
            c.io_cpu_s);
+  w.metric("krhr_connections_open", "gauge", "TCP connections held (HTTP and WebSocket).",
+           static_cast<double>(c.connections_open));
+  w.header("krhr_connections_refused_total", "counter",
+           "Connections answered 503 and closed at once, by reason.");
+  w.sample("krhr_connections_refused_total", "reason=\"total_cap\"",
+           static_cast<double>(c.connections_refused_total_cap));
+  w.sample("krhr_connections_refused_total", "reason=\"address_cap\"",
+           static_cast<double>(c.connections_refused_address_cap));
+  w.sample("krhr_connections_refused_total", "reason=\"no_descriptor\"",
+           static_cast<double>(c.connections_refused_no_descriptor));
+  w.metric("krhr_accept_errors_total", "counter", "accept() failures (EMFILE, ENFILE, ...).",
+           static_cast<double>(c.accept_errors));
+  w.metric("krhr_auth_failures_total", "counter", "Wrong operator tokens presented.",
+           static_cast<double>(c.auth_failures));
+  w.metric("krhr_auth_throttled_total", "counter",
+           "Operator tokens not checked because their address made too many wrong guesses.",
+           static_cast<double>(c.auth_throttled));
   return w.take();
 }
 

@@ -29,7 +29,7 @@ void get_status(ApiBackend& backend, const HttpRequest& req, Reply reply) {
 }
 
 void put_param(ApiBackend& backend, const HttpRequest& req, const PathParams& params, Reply reply) {
-  switch (check_bearer(req, backend)) {
+  switch (check_bearer(req, backend.operator_token())) {
     case BearerCheck::kMissing: {
       HttpResponse res = json_error(req, http::status::unauthorized, "unauthorized", "",
                                     "changing a parameter needs Authorization: Bearer <token>");
@@ -128,18 +128,6 @@ HttpResponse text_response(const HttpRequest& req, http::status status,
   res.body() = std::move(body);
   res.prepare_payload();
   return res;
-}
-
-BearerCheck check_bearer(const HttpRequest& req, const ApiBackend& backend) {
-  const auto it = req.find(http::field::authorization);
-  if (it == req.end()) return BearerCheck::kMissing;
-  const std::string_view value(it->value().data(), it->value().size());
-  constexpr std::string_view kScheme = "Bearer ";
-  if (value.size() <= kScheme.size() || value.substr(0, kScheme.size()) != kScheme) {
-    return BearerCheck::kMissing;
-  }
-  return backend.operator_token(value.substr(kScheme.size())) ? BearerCheck::kOk
-                                                              : BearerCheck::kWrong;
 }
 
 void add_rest_routes(Router& router, ApiBackend& backend) {

@@ -5,6 +5,7 @@
 
 #include "server/api/api_backend.hpp"
 #include "server/api/router.hpp"
+#include "server/api/token.hpp"
 
 namespace krhr::server {
 
@@ -21,9 +22,5 @@ void add_rest_routes(Router& router, ApiBackend& backend);
                                       std::string_view message);
 [[nodiscard]] HttpResponse text_response(const HttpRequest& req, http::status status,
                                          std::string_view content_type, std::string body);
-
-enum class BearerCheck : std::uint8_t { kMissing, kWrong, kOk };
-// `Authorization: Bearer <token>` against the operator token.
-[[nodiscard]] BearerCheck check_bearer(const HttpRequest& req, const ApiBackend& backend);
 
 }  // namespace krhr::server

@@ -258,18 +258,15 @@ void only_keys(const json& object, const std::string& prefix,
 }
 
 void require_operator(const HttpRequest& req, const std::string& token, std::string_view what) {
-  const auto it = req.find(http::field::authorization);
-  const std::string_view value = it == req.end()
-                                     ? std::string_view()
-                                     : std::string_view(it->value().data(), it->value().size());
-  constexpr std::string_view kScheme = "Bearer ";
-  if (value.size() <= kScheme.size() || value.substr(0, kScheme.size()) != kScheme) {
-    throw RequestError{http::status::unauthorized, "unauthorized", "",
-                       std::string(what) + " needs Authorization: Bearer <operator token>"};
-  }
-  if (!tokens_equal(token, value.substr(kScheme.size()))) {
-    throw RequestError{http::status::forbidden, "forbidden", "",
-                       "the bearer token is not the operator token"};
+  switch (check_bearer(req, token)) {
+    case BearerCheck::kMissing:
+      throw RequestError{http::status::unauthorized, "unauthorized", "",
+                         std::string(what) + " needs Authorization: Bearer <operator token>"};
+    case BearerCheck::kWrong:
+      throw RequestError{http::status::forbidden, "forbidden", "",
+                         "the bearer token is not the operator token"};
+    case BearerCheck::kOk:
+      return;
   }
 }
 

@@ -10,6 +10,8 @@ add_executable(krhr
   workspace_command.cpp
   bus_plan_command.cpp
   sessions_command.cpp
+  token_command.cpp
+  tls_selfsigned_command.cpp
 )
 target_include_directories(krhr PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr PRIVATE krhr_build_flags krhr_kinematics krhr_config krhr_canopen

@@ -8,6 +8,8 @@ int run_kin(std::span<const std::string_view> args);
 int run_workspace(std::span<const std::string_view> args);
 int run_bus_plan(std::span<const std::string_view> args);
 int run_sessions(std::span<const std::string_view> args);
+int run_token(std::span<const std::string_view> args);
+int run_tls_selfsigned(std::span<const std::string_view> args);
 
 std::span<const Command> commands() {
   static const Command kCommands[] = {
@@ -17,6 +19,10 @@ std::span<const Command> commands() {
       {"bus-plan", "print the worst-case CAN bus load of the drive plan; refuse one above 90 %",
        run_bus_plan},
       {"sessions", "list, show or export (CSV) the recorded sessions", run_sessions},
+      {"token", "print a fresh operator token (128 random bits, 32 hex digits)", run_token},
+      {"tls-selfsigned",
+       "make a key and a self-signed certificate for a lab (prints the fingerprint)",
+       run_tls_selfsigned},
   };
   return kCommands;
 }

@@ -10,7 +10,7 @@ namespace {
 void print_overview(std::ostream& out) {
   out << "usage: krhr [command] [options]\n\ncommands:\n";
   for (const auto& c : krhr::app::commands()) {
-    out << "  " << c.name << std::string(c.name.size() < 12 ? 12 - c.name.size() : 1, ' ')
+    out << "  " << c.name << std::string(c.name.size() < 16 ? 16 - c.name.size() : 1, ' ')
         << c.summary << "\n";
   }
   out << "\nWithout a command krhr runs '" << krhr::app::commands().front().name

@@ -43,6 +43,8 @@ void SessionLogger::record_server_line(std::string_view line) {
     record_action("lease", line, store::Role::kOperator);
   } else if (line.starts_with("operator client") && line.find("disconnected") != line.npos) {
     record_action("lease_released", line, store::Role::kSystem);
+  } else if (line.starts_with("wrong operator token")) {
+    record_action("auth_failed", line, store::Role::kViewer);
   } else {
     record_action("server", line, store::Role::kSystem);
   }

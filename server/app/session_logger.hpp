@@ -41,7 +41,9 @@ class SessionLogger {
   void record_action(std::string_view name, std::string_view text, store::Role role);
   // A line of the server's log (ServerConfig::log): lease given or taken (name `lease`, role
   // operator: a client with the token took it), the operator disconnecting (`lease_released`,
-  // role system: the server released it), anything else (`server`, role system).
+  // role system: the server released it), a wrong operator token (`auth_failed`, role viewer:
+  // the text names the client's address and how it came, never the token), anything else
+  // (`server`, role system).
   void record_server_line(std::string_view line);
 
   [[nodiscard]] std::int64_t session_id() const noexcept { return id_; }

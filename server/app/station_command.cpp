@@ -19,8 +19,10 @@
 #include "server/app/config_location.hpp"
 #include "server/app/session_logger.hpp"
 #include "server/app/station_options.hpp"
+#include "server/net/connection_limits.hpp"
 #include "server/net/origin_policy.hpp"
 #include "server/net/station_server.hpp"
+#include "server/net/tls_context.hpp"
 #include "server/store/database_path.hpp"
 #include "server/teach/store_program_repository.hpp"
 
@@ -37,6 +39,8 @@ server::ServerConfig server_config_from(const StationOptions& o) {
   c.bind_address = o.bind;
   c.port = static_cast<unsigned short>(o.port);
   c.token = o.token;
+  c.connection_caps.total = static_cast<std::size_t>(o.max_connections);
+  c.connection_caps.per_address = static_cast<std::size_t>(o.max_connections_per_address);
   c.web_root = o.web_dir.empty() ? locate_data_path("web") : std::filesystem::path(o.web_dir);
   c.telemetry_hz = o.telemetry_hz;
   c.allowed_hosts = o.allowed_hosts;
@@ -89,6 +93,30 @@ server::SessionApiOptions session_api_options(const rt::Station& station,
   return o;
 }
 
+// Raises the descriptor limit and fits the connection caps below it, saying so when it must
+// lower them.
+void fit_connection_caps(server::ServerConfig& c) {
+  const server::DescriptorBudget b = server::fit_descriptor_budget(c.connection_caps);
+  if (b.lowered) {
+    std::cerr << "krhr: warning: " << c.connection_caps.total
+              << " connections do not fit in the file descriptor limit of " << b.limit
+              << " (two each, and " << server::kDescriptorsBesideConnections
+              << " for the rest): at most " << b.caps.total
+              << " (raise LimitNOFILE / ulimit -n for more)\n";
+  }
+  c.connection_caps = b.caps;
+  std::cout << "krhr: at most " << c.connection_caps.total << " connections, "
+            << c.connection_caps.per_address << " per address (file descriptor limit " << b.limit
+            << ")\n";
+}
+
+// The address to open. A token generated for this launch is printed in it: nobody could
+// learn it otherwise. A configured one never is (the output of a service is a log).
+std::string printed_url(const server::StationServer& web, const StationOptions& o) {
+  if (o.token.empty()) return web.url();
+  return web.base_url() + " (operator: add ?token= with the configured token)";
+}
+
 void print_state(const rt::StateSnapshot& s) {
   std::printf(
       "t=%8.3f s  mode=%-8s p=[%+.4f %+.4f %+.4f] m  q=[%+.4f %+.4f %+.4f %+.4f]  "
@@ -112,10 +140,18 @@ int run_station(std::span<const std::string_view> args) {
     std::cout << station_usage();
     return 0;
   }
-  if (options.token.empty() && !server::is_loopback_address(options.bind)) {
-    std::cerr << "krhr: --bind " << options.bind
-              << " is not a loopback address: give an operator token (--token or KRHR_TOKEN)\n";
+  if (const auto problem = station_security_problem(options)) {
+    std::cerr << "krhr: " << *problem << "\n";
     return 2;
+  }
+  std::shared_ptr<boost::asio::ssl::context> tls;
+  if (!options.tls_cert.empty()) {
+    try {
+      tls = server::make_tls_context(options.tls_cert, options.tls_key);
+    } catch (const std::exception& e) {
+      std::cerr << "krhr: " << e.what() << "\n";
+      return 2;
+    }
   }
   const std::string config_path = options.config_path.empty()
                                       ? locate_data_path("config/robot.json").string()
@@ -145,6 +181,12 @@ int run_station(std::span<const std::string_view> args) {
   // Built before the loop starts (it reads the initial parameters), started after. Lease
   // changes and operator actions go to the session's events as well as to standard error.
   server::ServerConfig server_config = server_config_from(options);
+  server_config.tls = tls;
+  fit_connection_caps(server_config);
+  if (tls) {
+    std::cout << "krhr: TLS with " << options.tls_cert << ", SHA-256 fingerprint "
+              << server::certificate_sha256_fingerprint(options.tls_cert) << "\n";
+  }
   server::StoreProgramRepository programs(db_path);
   server_config.programs = &programs;
   server_config.log = [&logger](std::string_view line) {
@@ -174,7 +216,7 @@ int run_station(std::span<const std::string_view> args) {
     station.shutdown();
     return 1;
   }
-  std::cout << "krhr: operator station at " << web.url() << "\n" << std::flush;
+  std::cout << "krhr: operator station at " << printed_url(web, options) << "\n" << std::flush;
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const double print_period = options.print_hz > 0 ? 1.0 / options.print_hz : 0.0;

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "server/api/token.hpp"
+#include "server/net/origin_policy.hpp"
+
 namespace krhr::app {
 namespace {
 
@@ -97,7 +100,20 @@ options:
   --duration SECONDS   run this long, then stop the robot, disable the drives, exit 0
   --bind ADDRESS       address of the HTTP/WebSocket server (default 127.0.0.1)
   --port N             port of the server (default 8080; 0 picks a free port)
-  --token TOKEN        operator token (default: $KRHR_TOKEN, else random per launch)
+  --token TOKEN        operator token (default: $KRHR_TOKEN, else random per launch and
+                       printed in the URL); at least 128 bits: 32 hex digits, e.g. from
+                       `krhr token` or `openssl rand -hex 16`; required beyond loopback
+  --tls-cert FILE      serve HTTPS and WSS on the port with this PEM certificate (chain);
+                       plain HTTP requests are redirected to https
+  --tls-key FILE       the PEM private key of --tls-cert (`krhr tls-selfsigned DIR` makes
+                       both for a lab)
+  --allow-plain-http   allow a --bind beyond loopback without TLS (the token and every
+                       command then travel in clear text)
+  --max-connections N  connections held at once (1..65536, default 256); more are answered
+                       503 and closed; lowered to fit the file descriptor limit
+  --max-connections-per-address N
+                       connections from one address (an IPv6 /64) at once (1..65536, default
+                       32)
   --allow-host NAME    also serve requests whose Host header names NAME (without the port),
                        e.g. robot.lab; others get 421 (repeatable; the bind address, and
                        localhost when bound to loopback, are always accepted)
@@ -164,6 +180,17 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
     } else if (arg == "--token") {
       o.token = next();
       if (o.token.empty()) throw UsageError("--token must not be empty");
+    } else if (arg == "--tls-cert") {
+      o.tls_cert = next();
+    } else if (arg == "--tls-key") {
+      o.tls_key = next();
+    } else if (arg == "--allow-plain-http") {
+      flag();
+      o.allow_plain_http = true;
+    } else if (arg == "--max-connections") {
+      o.max_connections = parse_int(arg, next(), 1, 65536);
+    } else if (arg == "--max-connections-per-address") {
+      o.max_connections_per_address = parse_int(arg, next(), 1, 65536);
     } else if (arg == "--allow-host") {
       o.allowed_hosts.push_back(parse_allowed_host(next()));
     } else if (arg == "--allow-origin") {
@@ -201,11 +228,39 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
   if (sim_given && !o.can_buses.empty()) {
     throw UsageError("--sim and --can exclude each other");
   }
+  if (o.tls_cert.empty() != o.tls_key.empty()) {
+    throw UsageError("--tls-cert and --tls-key go together (the certificate and its key)");
+  }
   o.sim = o.can_buses.empty();
   if (o.token.empty()) {
     if (const char* env = std::getenv("KRHR_TOKEN"); env != nullptr && *env != '\0') o.token = env;
   }
   return o;
+}
+
+std::optional<std::string> station_security_problem(const StationOptions& o) {
+  const bool loopback = server::is_loopback_address(o.bind);
+  if (o.token.empty() && !loopback) {
+    return "--bind " + o.bind +
+           " is not a loopback address: give an operator token (--token or KRHR_TOKEN; make "
+           "one with `krhr token`)";
+  }
+  if (!o.token.empty()) {
+    if (auto problem = server::token_problem(o.token)) {
+      return (std::getenv("KRHR_TOKEN") != nullptr && o.token == std::getenv("KRHR_TOKEN")
+                  ? "KRHR_TOKEN: "
+                  : "--token: ") +
+             *problem;
+    }
+  }
+  if (!loopback && o.tls_cert.empty() && !o.allow_plain_http) {
+    return "--bind " + o.bind +
+           " reaches beyond this machine, and without TLS the operator token and every "
+           "command would travel in clear text: give --tls-cert FILE --tls-key FILE (`krhr "
+           "tls-selfsigned DIR` makes them for a lab), or --allow-plain-http on a network you "
+           "trust";
+  }
+  return std::nullopt;
 }
 
 }  // namespace krhr::app

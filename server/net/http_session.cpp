@@ -6,6 +6,7 @@
 #include <boost/beast/websocket.hpp>
 
 #include "server/api/rest_api.hpp"
+#include "server/api/token.hpp"
 #include "server/net/static_files.hpp"
 #include "server/net/websocket_session.hpp"
 
@@ -28,8 +29,8 @@ std::string_view header(const HttpRequest& req, http::field f) {
 
 }  // namespace
 
-HttpSession::HttpSession(net::ip::tcp::socket&& socket, SessionHost& host)
-    : stream_(std::move(socket)), host_(host) {}
+HttpSession::HttpSession(ByteStream&& stream, SessionHost& host, beast::flat_buffer&& already_read)
+    : stream_(std::move(stream)), buffer_(std::move(already_read)), host_(host) {}
 
 void HttpSession::run() {
   net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->do_read(); });
@@ -39,15 +40,17 @@ void HttpSession::do_read() {
   parser_.emplace();
   parser_->body_limit(kBodyLimit);
   parser_->header_limit(kHeaderLimit);
-  stream_.expires_after(kRequestTimeout);
-  http::async_read(
-      stream_, buffer_, *parser_,
-      [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->on_read(ec, n); });
+  stream_.tcp().expires_after(kRequestTimeout);
+  stream_.visit([&](auto& s) {
+    http::async_read(
+        s, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->on_read(ec, n); });
+  });
 }
 
 void HttpSession::on_read(beast::error_code ec, std::size_t) {
   if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
-      ec == net::error::operation_aborted) {
+      ec == net::error::operation_aborted || ec == net::ssl::error::stream_truncated) {
     return do_close();
   }
   if (ec) {
@@ -75,6 +78,8 @@ void HttpSession::handle(HttpRequest&& req) {
   }
   const std::string_view path =
       target_path(std::string_view(req.target().data(), req.target().size()));
+  if (host_.tls() && !stream_.tls()) return redirect_to_https(req);
+  if (throttled_write(req, path)) return;
   if (boost::beast::websocket::is_upgrade(req)) {
     if (path != "/ws") return write(plain(req, http::status::not_found, "Not Found"));
     return upgrade(std::move(req));
@@ -108,6 +113,45 @@ void HttpSession::handle(HttpRequest&& req) {
   serve_static(req);
 }
 
+// A write presenting a token: verified with the peer's address (the handler then decides with
+// check_bearer). True when it was answered 429 because the address must wait.
+bool HttpSession::throttled_write(const HttpRequest& req, std::string_view path) {
+  if (req.method() == http::verb::get || req.method() == http::verb::head) return false;
+  const auto bearer = bearer_token(req);
+  if (!bearer) return false;
+  // The path is the client's: bounded in the report.
+  const std::string via =
+      "REST " + std::string(req.method_string()) + " " + std::string(path.substr(0, 120));
+  const AuthResult r = host_.auth().verify(*bearer, stream_.peer().address(), via);
+  if (r.verdict != AuthVerdict::kThrottled) return false;
+  const auto seconds = std::chrono::ceil<std::chrono::seconds>(r.retry_after).count();
+  HttpResponse res = json_error(
+      req, http::status::too_many_requests, "throttled", "",
+      "too many wrong operator tokens from this address: tokens from it are checked again in " +
+          std::to_string(seconds) + " s");
+  res.set(http::field::retry_after, std::to_string(seconds));
+  write(std::move(res));
+  return true;
+}
+
+void HttpSession::redirect_to_https(const HttpRequest& req) {
+  const std::string host(header(req, http::field::host));
+  if (boost::beast::websocket::is_upgrade(req)) {
+    HttpResponse res =
+        plain(req, http::status::upgrade_required,
+              "Upgrade Required: this station speaks TLS only; connect to wss://" + host + "/ws");
+    res.keep_alive(false);
+    return write(std::move(res));
+  }
+  const std::string location =
+      "https://" + host + std::string(req.target().data(), req.target().size());
+  HttpResponse res = plain(req, http::status::permanent_redirect,
+                           "Permanent Redirect: this station speaks TLS only: " + location);
+  res.set(http::field::location, location);
+  res.keep_alive(false);
+  write(std::move(res));
+}
+
 void HttpSession::upgrade(HttpRequest&& req) {
   const OriginPolicy& policy = host_.origin_policy();
   const auto origin = req.find(http::field::origin);
@@ -116,14 +160,17 @@ void HttpSession::upgrade(HttpRequest&& req) {
     return write(plain(req, http::status::forbidden,
                        "Forbidden: origin '" + std::string(origin_value) + "' is not allowed"));
   }
-  const std::string target(req.target().data(), req.target().size());
-  const bool has_token = host_.operator_token(query_value(target, "token"));
-  beast::error_code ec;
-  const auto endpoint = stream_.socket().remote_endpoint(ec);
-  std::string remote = ec ? std::string("?")
-                          : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
-  std::make_shared<WebSocketSession>(std::move(stream_), host_, g_next_client.fetch_add(1),
-                                     has_token, std::move(remote))
+  // A wrong token and no token make the same viewer; so does a token that was not checked
+  // because this address has to wait: the client cannot tell them apart.
+  const std::string presented = presented_upgrade_token(req);
+  const bool has_token =
+      !presented.empty() &&
+      host_.auth().verify(presented, stream_.peer().address(), "WebSocket /ws").verdict ==
+          AuthVerdict::kOperator;
+  const auto& peer = stream_.peer();
+  std::string remote = peer.address().to_string() + ":" + std::to_string(peer.port());
+  std::make_shared<WebSocketSession>(WsStream(std::move(stream_)), host_,
+                                     g_next_client.fetch_add(1), has_token, std::move(remote))
       ->run(std::move(req));
 }
 
@@ -166,11 +213,14 @@ void HttpSession::serve_static(const HttpRequest& req) {
 template <class Body>
 void HttpSession::write(http::response<Body>&& res) {
   auto sp = std::make_shared<http::response<Body>>(std::move(res));
+  sp->set("Referrer-Policy", "no-referrer");  // the first page's URL holds the token
   response_ = sp;
-  stream_.expires_after(kRequestTimeout);
-  http::async_write(stream_, *sp,
-                    [self = shared_from_this(), close = sp->need_eof()](
-                        beast::error_code ec, std::size_t n) { self->on_write(close, ec, n); });
+  stream_.tcp().expires_after(kRequestTimeout);
+  stream_.visit([&](auto& s) {
+    http::async_write(s, *sp,
+                      [self = shared_from_this(), close = sp->need_eof()](
+                          beast::error_code ec, std::size_t n) { self->on_write(close, ec, n); });
+  });
 }
 
 // The state of a streamed response while it is written: the serializer over a buffer body
@@ -194,34 +244,38 @@ void HttpSession::write_streamed(StreamedResponse&& res) {
   } else {
     s->res.keep_alive(false);  // HTTP/1.0: the body ends with the connection
   }
+  s->res.set("Referrer-Policy", "no-referrer");
   s->serializer.emplace(s->res);
   response_ = s;
-  stream_.expires_after(kRequestTimeout);
-  http::async_write_header(stream_, *s->serializer,
-                           [self = shared_from_this(), s](beast::error_code ec, std::size_t) {
-                             if (ec) return self->do_close();
-                             self->stream_next(s);
-                           });
+  stream_.tcp().expires_after(kRequestTimeout);
+  stream_.visit([&](auto& stream) {
+    http::async_write_header(stream, *s->serializer,
+                             [self = shared_from_this(), s](beast::error_code ec, std::size_t) {
+                               if (ec) return self->do_close();
+                               self->stream_next(s);
+                             });
+  });
 }
 
 void HttpSession::stream_next(const std::shared_ptr<Stream>& s) {
   s->next([self = shared_from_this(), s](std::string piece, bool more, bool ok) {
-    net::post(self->stream_.get_executor(),
-              [self, s, piece = std::move(piece), more, ok]() mutable {
-                if (!ok) return self->do_close();
-                s->piece = std::move(piece);
-                s->res.body().data = s->piece.empty() ? nullptr : s->piece.data();
-                s->res.body().size = s->piece.size();
-                s->res.body().more = more;
-                self->stream_.expires_after(kRequestTimeout);
-                http::async_write(self->stream_, *s->serializer,
-                                  [self, s](beast::error_code ec, std::size_t) {
-                                    if (ec == http::error::need_buffer) ec = {};  // piece sent
-                                    if (ec) return self->do_close();
-                                    if (!s->serializer->is_done()) return self->stream_next(s);
-                                    self->on_write(s->res.need_eof(), ec, 0);
-                                  });
-              });
+    net::post(
+        self->stream_.get_executor(), [self, s, piece = std::move(piece), more, ok]() mutable {
+          if (!ok) return self->do_close();
+          s->piece = std::move(piece);
+          s->res.body().data = s->piece.empty() ? nullptr : s->piece.data();
+          s->res.body().size = s->piece.size();
+          s->res.body().more = more;
+          self->stream_.tcp().expires_after(kRequestTimeout);
+          self->stream_.visit([&](auto& stream) {
+            http::async_write(stream, *s->serializer, [self, s](beast::error_code ec, std::size_t) {
+              if (ec == http::error::need_buffer) ec = {};  // piece sent
+              if (ec) return self->do_close();
+              if (!s->serializer->is_done()) return self->stream_next(s);
+              self->on_write(s->res.need_eof(), ec, 0);
+            });
+          });
+        });
   });
 }
 
@@ -232,8 +286,20 @@ void HttpSession::on_write(bool close, beast::error_code ec, std::size_t) {
 }
 
 void HttpSession::do_close() {
-  beast::error_code ec;
-  stream_.socket().shutdown(net::ip::tcp::socket::shutdown_send, ec);
+  stream_.visit([&](auto& s) {
+    using Stream = std::decay_t<decltype(s)>;
+    if constexpr (std::is_same_v<Stream, TlsStream>) {
+      // close_notify, then the socket; a peer that does not answer is cut off.
+      stream_.tcp().expires_after(kTlsShutdownTimeout);
+      s.async_shutdown([self = shared_from_this()](beast::error_code) {
+        beast::error_code ignored;
+        self->stream_.tcp().socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
+      });
+    } else {
+      beast::error_code ec;
+      s.socket().shutdown(net::ip::tcp::socket::shutdown_send, ec);
+    }
+  });
 }
 
 }  // namespace krhr::server

@@ -8,27 +8,41 @@
 
 #include "server/api/router.hpp"
 #include "server/net/session_host.hpp"
+#include "server/net/stream.hpp"
 
 namespace krhr::server {
 
 namespace beast = boost::beast;
 
-// One HTTP connection: reads requests one at a time (bounded header and body, a timeout per
-// request), answers REST routes, static files, or hands a WebSocket upgrade of /ws to a
-// WebSocketSession after checking Host and Origin. Keep-alive as the client asks.
+// One HTTP connection, plain or TLS: reads requests one at a time (bounded header and body, a
+// timeout per request), answers REST routes, static files, or hands a WebSocket upgrade of /ws
+// to a WebSocketSession after checking Host and Origin. Keep-alive as the client asks.
+//
+// Every token a request presents (a write's `Authorization: Bearer`, an upgrade's token) goes
+// through SessionHost::auth() with the peer's address first: while that address must wait
+// after wrong guesses, a write is answered 429 and an upgrade becomes a viewer, its token
+// unchecked. GET and HEAD never need the token, so theirs is not looked at.
+//
+// When the station serves TLS, a plain connection (TlsDetector found no TLS) is answered only
+// with a redirect to https (308, or 426 for a WebSocket upgrade): nothing travels in clear.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
   static constexpr std::size_t kBodyLimit = 64 * 1024;
   static constexpr std::size_t kHeaderLimit = 16 * 1024;
   static constexpr std::chrono::seconds kRequestTimeout{30};
 
-  HttpSession(boost::asio::ip::tcp::socket&& socket, SessionHost& host);
+  static constexpr std::chrono::seconds kTlsShutdownTimeout{2};
+
+  // `already_read`: bytes the connection's start read ahead (TlsDetector).
+  HttpSession(ByteStream&& stream, SessionHost& host, beast::flat_buffer&& already_read);
   void run();
 
  private:
   void do_read();
   void on_read(beast::error_code ec, std::size_t bytes);
   void handle(HttpRequest&& req);
+  [[nodiscard]] bool throttled_write(const HttpRequest& req, std::string_view path);
+  void redirect_to_https(const HttpRequest& req);
   void upgrade(HttpRequest&& req);
   void serve_static(const HttpRequest& req);
   template <class Body>
@@ -39,7 +53,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
   void do_close();
 
-  beast::tcp_stream stream_;
+  ByteStream stream_;
   beast::flat_buffer buffer_;
   SessionHost& host_;
   std::optional<http::request_parser<http::string_body>> parser_;

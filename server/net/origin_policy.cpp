@@ -71,7 +71,7 @@ bool origin_allowed(const OriginPolicy& policy, std::string_view origin_header, 
                     std::string_view host_header) {
   if (!origin_present) return true;
   const std::string origin = lower(origin_header);
-  if (origin == "http://" + lower(host_header)) return true;
+  if (origin == (policy.tls ? "https://" : "http://") + lower(host_header)) return true;
   return std::any_of(policy.allowed_origins.begin(), policy.allowed_origins.end(),
                      [&](const std::string& o) { return lower(o) == origin; });
 }

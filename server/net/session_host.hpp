@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "server/api/router.hpp"
+#include "server/api/token.hpp"
 #include "server/net/origin_policy.hpp"
 
 namespace krhr::server {
@@ -20,7 +21,10 @@ class SessionHost {
   [[nodiscard]] virtual const Router& router() const = 0;
   [[nodiscard]] virtual const std::filesystem::path& web_root() const = 0;  // canonical, or empty
   [[nodiscard]] virtual const OriginPolicy& origin_policy() const = 0;
-  [[nodiscard]] virtual bool operator_token(std::string_view token) const = 0;
+  // The operator token and its guard: every token a client presents goes through verify().
+  [[nodiscard]] virtual OperatorAuth& auth() = 0;
+  // The station serves TLS: a plain connection is only redirected to https.
+  [[nodiscard]] virtual bool tls() const = 0;
   virtual void count_http_request() noexcept = 0;
 
   // The WebSocket handshake completed. Registers the client and returns its hello message,

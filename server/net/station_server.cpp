@@ -43,7 +43,11 @@ StationServer::StationServer(rt::Station& station, ServerConfig config)
     : station_(station),
       channels_(station.channels()),
       config_(std::move(config)),
-      token_(config_.token.empty() ? random_token() : config_.token),
+      auth_(std::make_unique<OperatorAuth>(
+          config_.token.empty() ? random_token() : config_.token, config_.auth_throttle,
+          [this](std::string_view line) { log(std::string(line)); })),
+      tls_(config_.tls),
+      limiter_(std::make_shared<ConnectionLimiter>(config_.connection_caps)),
       robot_json_(config::geometry_to_json(station.geometry())),
       simulated_(station.simulated()),
       grip_min_m_(station.geometry().grip_min),
@@ -78,6 +82,7 @@ StationServer::StationServer(rt::Station& station, ServerConfig config)
   policy_.port = config_.port;
   policy_.allowed_hosts = config_.allowed_hosts;
   policy_.allowed_origins = config_.allowed_origins;
+  policy_.tls = tls_ != nullptr;
   if (is_wildcard_address(config_.bind_address)) {
     policy_.any_ip_literal = true;
     policy_.allowed_hosts.push_back("localhost");
@@ -101,9 +106,9 @@ void StationServer::start() {
     throw std::runtime_error("server: --bind '" + config_.bind_address +
                              "' is not an IP address (" + ec.message() + ")");
   }
-  listener_ =
-      std::make_shared<Listener>(ioc_, net::ip::tcp::endpoint(address, config_.port),
-                                 static_cast<SessionHost&>(*this), config_.send_buffer_bytes);
+  listener_ = std::make_shared<Listener>(ioc_, net::ip::tcp::endpoint(address, config_.port),
+                                         static_cast<SessionHost&>(*this),
+                                         config_.send_buffer_bytes, limiter_, tls_);
   policy_.port = listener_->port();
   listener_->run();
   net::post(hub_, [this] {
@@ -148,15 +153,16 @@ void StationServer::stop() {
   clients_.clear();
 }
 
-std::string StationServer::url() const {
+std::string StationServer::base_url() const {
   std::string host = config_.bind_address;
   if (is_wildcard_address(host)) host = net::ip::host_name();
   if (host.find(':') != std::string::npos) host = "[" + host + "]";
-  return "http://" + host + ":" + std::to_string(policy_.port) + "/?token=" + token_;
+  return std::string(tls_ ? "https://" : "http://") + host + ":" + std::to_string(policy_.port) +
+         "/";
 }
 
-bool StationServer::operator_token(std::string_view token) const {
-  return tokens_equal(token_, token);
+std::string StationServer::url() const {
+  return base_url() + "?token=" + auth_->token();
 }
 
 std::vector<std::shared_ptr<WebSocketSession>> StationServer::sessions() const {
@@ -390,6 +396,15 @@ ServerCounters StationServer::counters() const {
   c.command_timeouts = command_timeouts_.load();
   c.http_requests = http_requests_.load();
   c.io_cpu_s = io_cpu_seconds();
+  const ConnectionCounters conn = limiter_->counters();
+  c.connections_open = conn.open;
+  c.connections_refused_total_cap = conn.refused_total;
+  c.connections_refused_address_cap = conn.refused_per_address;
+  c.connections_refused_no_descriptor = conn.refused_no_descriptor;
+  c.accept_errors = conn.accept_errors;
+  const AuthCounters auth = auth_->counters();
+  c.auth_failures = auth.failures;
+  c.auth_throttled = auth.throttled;
   return c;
 }
 

@@ -22,10 +22,16 @@
 #include "server/api/messages.hpp"
 #include "server/api/operator_lease.hpp"
 #include "server/api/router.hpp"
+#include "server/api/token.hpp"
+#include "server/net/connection_limits.hpp"
 #include "server/net/origin_policy.hpp"
 #include "server/net/session_host.hpp"
 #include "server/teach/program_repository.hpp"
 #include "server/teach/teach_session.hpp"
+
+namespace boost::asio::ssl {
+class context;
+}
 
 namespace krhr::server {
 
@@ -34,14 +40,19 @@ class WebSocketSession;
 
 struct ServerConfig {
   std::string bind_address = "127.0.0.1";
-  unsigned short port = 8080;      // 0: any free port (see StationServer::port())
-  std::string token;               // operator token; empty: a random one per launch
+  unsigned short port = 8080;  // 0: any free port (see StationServer::port())
+  std::string token;  // operator token (token_problem() must accept it); empty: random per launch
   std::filesystem::path web_root;  // static files; missing folder: every file is 404
   double telemetry_hz = 100;       // 1..500
   int io_threads = 1;              // 1..2
   std::vector<std::string> allowed_hosts;
   std::vector<std::string> allowed_origins;
   int send_buffer_bytes = 8 * 1024;  // SO_SNDBUF of every connection (the kernel doubles it)
+  // Set (make_tls_context()): HTTPS and WSS on the port; a plain connection is only
+  // redirected to https.
+  std::shared_ptr<boost::asio::ssl::context> tls;
+  ConnectionCaps connection_caps;
+  ThrottlePolicy auth_throttle;
   std::chrono::milliseconds command_timeout{1000};
   std::chrono::milliseconds result_poll{2};
   // Taught programs are saved and loaded here (null: save/load refused).
@@ -55,7 +66,8 @@ struct ServerConfig {
 // posts validated commands through StationChannels; it never calls into the control thread.
 //
 // Construct it before station.start() (it reads the controller's initial parameters), start()
-// it after, stop() it before station.shutdown().
+// it after, stop() it before station.shutdown(). The constructor throws std::invalid_argument
+// for an unacceptable token (token_problem()).
 class StationServer final : private SessionHost, private ApiBackend {
  public:
   StationServer(rt::Station& station, ServerConfig config);
@@ -71,8 +83,10 @@ class StationServer final : private SessionHost, private ApiBackend {
   void stop();
 
   [[nodiscard]] unsigned short port() const noexcept { return policy_.port; }
-  [[nodiscard]] const std::string& token() const noexcept { return token_; }
-  // The page to open, with the operator token: http://host:port/?token=...
+  [[nodiscard]] const std::string& token() const noexcept { return auth_->token(); }
+  [[nodiscard]] bool serves_tls() const noexcept { return tls_ != nullptr; }
+  // The page: http(s)://host:port/ ; url() adds ?token=... (the operator's first visit).
+  [[nodiscard]] std::string base_url() const;
   [[nodiscard]] std::string url() const;
   [[nodiscard]] ServerCounters counters() const override;
   // CPU time consumed by the io threads so far (CLOCK_THREAD_CPUTIME_ID).
@@ -93,7 +107,8 @@ class StationServer final : private SessionHost, private ApiBackend {
   const Router& router() const override { return router_; }
   const std::filesystem::path& web_root() const override { return web_root_; }
   const OriginPolicy& origin_policy() const override { return policy_; }
-  bool operator_token(std::string_view token) const override;
+  OperatorAuth& auth() override { return *auth_; }
+  bool tls() const override { return tls_ != nullptr; }
   void count_http_request() noexcept override { http_requests_.fetch_add(1); }
   std::string on_ws_open(const std::shared_ptr<WebSocketSession>& s) override;
   void on_ws_message(const std::shared_ptr<WebSocketSession>& s, std::string_view text) override;
@@ -102,6 +117,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   // ApiBackend
   rt::StateSnapshot latest_state() const override;
   controller::ParamSet params() const override;
+  std::string_view operator_token() const override { return auth_->token(); }
   nlohmann::json clients_json() const override;
   bool simulated() const override { return simulated_; }
   void submit(controller::Command command, CommandDone done) override;
@@ -121,7 +137,10 @@ class StationServer final : private SessionHost, private ApiBackend {
   rt::Station& station_;
   rt::StationChannels& channels_;
   ServerConfig config_;
-  std::string token_;
+  std::unique_ptr<OperatorAuth> auth_;
+  // Before ioc_: the sessions that ioc_ destroys last still use them.
+  std::shared_ptr<boost::asio::ssl::context> tls_;
+  std::shared_ptr<ConnectionLimiter> limiter_;
   std::filesystem::path web_root_;
   OriginPolicy policy_;
   nlohmann::json robot_json_;

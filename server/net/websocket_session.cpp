@@ -5,6 +5,7 @@
 
 #include "server/api/command_parser.hpp"
 #include "server/api/messages.hpp"
+#include "server/api/token.hpp"
 
 namespace krhr::server {
 namespace {
@@ -18,7 +19,7 @@ constexpr std::size_t kReadChunk = 16 * 1024;
 
 }  // namespace
 
-WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, SessionHost& host, ClientId id,
+WebSocketSession::WebSocketSession(WsStream&& stream, SessionHost& host, ClientId id,
                                    bool has_token, std::string remote)
     : ws_(std::move(stream)),
       host_(host),
@@ -28,21 +29,28 @@ WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, SessionHost& host
 
 void WebSocketSession::run(HttpRequest req) {
   // The WebSocket layer has its own timeouts (handshake, idle with keep-alive pings).
-  beast::get_lowest_layer(ws_).expires_never();
-  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
-    res.set(beast::http::field::server, "krhr/" KRHR_VERSION);
-  }));
-  ws_.read_message_max(kHardMessageLimit);
-  ws_.auto_fragment(false);
-  // Pongs arrive while a read is pending (one always is). The stream is a member: `this` lives
-  // as long as any of its operations.
-  ws_.control_callback([this](websocket::frame_type kind, beast::string_view payload) {
-    on_control(kind, payload);
-  });
+  ws_.tcp().expires_never();
+  const bool krhr_protocol = offers_ws_protocol(req);
   auto self = shared_from_this();
   auto request = std::make_shared<HttpRequest>(std::move(req));
-  ws_.async_accept(*request, [self, request](beast::error_code ec) { self->on_accept(ec); });
+  ws_.visit([&](auto& ws) {
+    ws.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws.set_option(websocket::stream_base::decorator([krhr_protocol](websocket::response_type& res) {
+      res.set(beast::http::field::server, "krhr/" KRHR_VERSION);
+      // A browser that offered subprotocols (the page: `krhr` and the token's) fails the
+      // connection unless the answer names one of them; never the token's.
+      if (krhr_protocol)
+        res.set(beast::http::field::sec_websocket_protocol, std::string(kWsProtocol));
+    }));
+    ws.read_message_max(kHardMessageLimit);
+    ws.auto_fragment(false);
+    // Pongs arrive while a read is pending (one always is). The stream is a member: `this`
+    // lives as long as any of its operations.
+    ws.control_callback([this](websocket::frame_type kind, beast::string_view payload) {
+      on_control(kind, payload);
+    });
+    ws.async_accept(*request, [self, request](beast::error_code ec) { self->on_accept(ec); });
+  });
 }
 
 void WebSocketSession::on_accept(beast::error_code ec) {
@@ -54,9 +62,11 @@ void WebSocketSession::on_accept(beast::error_code ec) {
 }
 
 void WebSocketSession::do_read() {
-  ws_.async_read_some(
-      read_buffer_, kReadChunk,
-      [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->on_read(ec, n); });
+  ws_.visit([&](auto& ws) {
+    ws.async_read_some(
+        read_buffer_, kReadChunk,
+        [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->on_read(ec, n); });
+  });
 }
 
 void WebSocketSession::on_read(beast::error_code ec, std::size_t bytes) {
@@ -67,7 +77,7 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t bytes) {
     discarded_bytes_ += bytes;
     read_buffer_.clear();
   }
-  if (ws_.is_message_done()) finish_message();
+  if (ws_.visit([](auto& ws) { return ws.is_message_done(); })) finish_message();
   if (!closing_) do_read();
 }
 
@@ -81,7 +91,7 @@ void WebSocketSession::finish_message() {
                                  std::to_string(kMaxMessageBytes) + " bytes are accepted");
     return;
   }
-  if (ws_.got_binary()) {
+  if (ws_.visit([](auto& ws) { return ws.got_binary(); })) {
     read_buffer_.clear();
     note_abuse();
     reply_error("binary", "binary messages are not accepted; send JSON text");
@@ -107,9 +117,11 @@ void WebSocketSession::note_abuse() {
     abuse_.pop_front();
   if (abuse_.size() > kAbuseLimit && !closing_) {
     closing_ = true;
-    ws_.async_close(
-        websocket::close_reason(websocket::close_code::policy_error, "too many malformed messages"),
-        [self = shared_from_this()](beast::error_code ec) { self->fail(ec); });
+    ws_.visit([&](auto& ws) {
+      ws.async_close(websocket::close_reason(websocket::close_code::policy_error,
+                                             "too many malformed messages"),
+                     [self = shared_from_this()](beast::error_code ec) { self->fail(ec); });
+    });
   }
 }
 
@@ -132,8 +144,10 @@ void WebSocketSession::close(websocket::close_code code, std::string reason) {
   net::post(ws_.get_executor(), [self = shared_from_this(), code, r = std::move(reason)] {
     if (!self->open_ || self->closing_ || self->closed_) return;
     self->closing_ = true;
-    self->ws_.async_close(websocket::close_reason(code, r),
-                          [self](beast::error_code ec) { self->fail(ec); });
+    self->ws_.visit([&](auto& ws) {
+      ws.async_close(websocket::close_reason(code, r),
+                     [self](beast::error_code ec) { self->fail(ec); });
+    });
   });
 }
 
@@ -171,12 +185,12 @@ void WebSocketSession::do_write() {
   if (!open_ || writing_ || closing_ || closed_) return;
   auto self = shared_from_this();
   auto done = [self](beast::error_code ec, std::size_t n) { self->on_write(ec, n); };
-  ws_.text(true);
+  ws_.visit([](auto& ws) { ws.text(true); });
   if (!queue_.empty()) {
     writing_message_ = std::move(queue_.front());
     queue_.pop_front();
     writing_ = true;
-    ws_.async_write(net::buffer(*writing_message_), std::move(done));
+    ws_.visit([&](auto& ws) { ws.async_write(net::buffer(*writing_message_), std::move(done)); });
   } else if (ping_due()) {
     // Behind every state written so far: its pong proves the client has read them all.
     states_pinged_ = states_written_;
@@ -186,7 +200,9 @@ void WebSocketSession::do_write() {
     const char* first = digits.data();
     ping_payload_.assign(first, static_cast<std::size_t>(r.ptr - first));
     writing_ = true;
-    ws_.async_ping(ping_payload_, [self](beast::error_code ec) { self->on_write(ec, 0); });
+    ws_.visit([&](auto& ws) {
+      ws.async_ping(ping_payload_, [self](beast::error_code ec) { self->on_write(ec, 0); });
+    });
   } else if (state_slot_ && states_written_ - states_confirmed_ < kStateWindow) {
     writing_state_ = std::move(state_slot_);
     state_slot_.reset();
@@ -196,7 +212,7 @@ void WebSocketSession::do_write() {
                                                    net::buffer(writing_suffix_)};
     ++states_written_;
     states_sent_.fetch_add(1);
-    ws_.async_write(buffers, std::move(done));
+    ws_.visit([&](auto& ws) { ws.async_write(buffers, std::move(done)); });
   }
 }
 
@@ -215,7 +231,7 @@ void WebSocketSession::fail(beast::error_code) {
   state_slot_.reset();
   if (open_) host_.on_ws_close(*this);
   beast::error_code ignored;
-  beast::get_lowest_layer(ws_).socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
+  ws_.tcp().socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
 }
 
 }  // namespace krhr::server

@@ -13,14 +13,15 @@
 #include "server/api/operator_lease.hpp"
 #include "server/api/router.hpp"
 #include "server/net/session_host.hpp"
+#include "server/net/stream.hpp"
 
 namespace krhr::server {
 
 namespace beast = boost::beast;
 namespace websocket = boost::beast::websocket;
 
-// One browser on /ws. Everything runs on the connection's strand; other threads hand it
-// messages with send() and send_state(), which post.
+// One browser on /ws, over plain TCP or TLS (WsStream). Everything runs on the connection's
+// strand; other threads hand it messages with send() and send_state(), which post.
 //
 // Writes: at most one in flight. Control messages (hello, acks, errors, events) wait in a
 // bounded queue; telemetry waits in a latest-only slot: a newer state replaces an unwritten
@@ -49,10 +50,11 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   static constexpr std::uint64_t kStateWindow = 16;
   static constexpr std::uint64_t kPingEveryStates = 4;
 
-  WebSocketSession(beast::tcp_stream&& stream, SessionHost& host, ClientId id, bool has_token,
+  WebSocketSession(WsStream&& stream, SessionHost& host, ClientId id, bool has_token,
                    std::string remote);
 
-  // Completes the upgrade `req`, then sends hello and starts reading.
+  // Completes the upgrade `req` (answering the `krhr` subprotocol when it is offered), then
+  // sends hello and starts reading.
   void run(HttpRequest req);
 
   // Any thread.
@@ -83,7 +85,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   void on_write(beast::error_code ec, std::size_t bytes);
   void fail(beast::error_code ec);
 
-  websocket::stream<beast::tcp_stream> ws_;
+  WsStream ws_;
   SessionHost& host_;
   const ClientId id_;
   const bool has_token_;

@@ -35,14 +35,16 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
-inline RunResult run_krhr(const std::string& args, const std::string& stdin_text = "") {
+// `env`: assignments for the shell before the command, e.g. "KRHR_TOKEN=x".
+inline RunResult run_krhr(const std::string& args, const std::string& stdin_text = "",
+                          const std::string& env = "") {
   const auto dir = scratch_dir();
   const auto in = dir / "stdin.txt";
   const auto out = dir / "stdout.txt";
   const auto err = dir / "stderr.txt";
   std::ofstream(in) << stdin_text;
-  const std::string cmd = std::string("'") + KRHR_BINARY + "' " + args + " < '" + in.string() +
-                          "' > '" + out.string() + "' 2> '" + err.string() + "'";
+  const std::string cmd = env + " '" + KRHR_BINARY + "' " + args + " < '" + in.string() + "' > '" +
+                          out.string() + "' 2> '" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -74,9 +74,9 @@ class KrhrChild {
     return false;
   }
 
-  // The port of "krhr: operator station at http://127.0.0.1:PORT/?token=...", once printed.
+  // The port of "krhr: operator station at http(s)://127.0.0.1:PORT/...", once printed.
   std::optional<unsigned short> port(std::chrono::seconds timeout) {
-    static const std::regex url(R"(operator station at http://127\.0\.0\.1:(\d+)/\?token=)");
+    static const std::regex url(R"(operator station at https?://127\.0\.0\.1:(\d+)/)");
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline && poll()) {
       std::smatch m;

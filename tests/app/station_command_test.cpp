@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <regex>
 #include <thread>
@@ -36,9 +38,28 @@ int status_with_host(unsigned short port, const std::string& host) {
 TEST(StationCommand, HelpListsTheServerOptions) {
   const auto r = run_krhr("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option : {"--config", "--sim", "--can", "--can-trace", "--duration", "--bind",
-                             "--port", "--token", "--web", "--telemetry-hz", "--db", "--log-hz",
-                             "--allow-host NAME", "--allow-origin ORIGIN", "(repeatable"}) {
+  for (const char* option : {"--config",
+                             "--sim",
+                             "--can",
+                             "--can-trace",
+                             "--duration",
+                             "--bind",
+                             "--port",
+                             "--token",
+                             "--web",
+                             "--telemetry-hz",
+                             "--db",
+                             "--log-hz",
+                             "--allow-host NAME",
+                             "--allow-origin ORIGIN",
+                             "(repeatable",
+                             "--tls-cert FILE",
+                             "--tls-key FILE",
+                             "--allow-plain-http",
+                             "--max-connections N",
+                             "--max-connections-per-address N",
+                             "krhr token",
+                             "openssl rand -hex 16"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
   EXPECT_EQ(run_krhr("serve --help").exit_code, 0);
@@ -62,6 +83,9 @@ TEST(StationCommand, AnUnknownOrMalformedOptionPrintsTheUsageAndExitsWithTwo) {
            Case{"--allow-origin ftp://robot.lab", "the scheme must be http or https"},
            Case{"--allow-origin http://robot.lab/app", "an origin has no path"},
            Case{"--allow-origin", "--allow-origin needs a value"},
+           Case{"--tls-cert a.crt", "--tls-cert and --tls-key go together"},
+           Case{"--max-connections 0", "--max-connections 0 is outside"},
+           Case{"--max-connections-per-address x", "needs a number"},
        }) {
     const auto r = run_krhr(c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args;
@@ -78,17 +102,141 @@ TEST(StationCommand, RefusesANonLoopbackBindWithoutAToken) {
       << r.err;
 }
 
+TEST(StationCommand, RefusesAWeakTokenOrThePlaceholderSayingHowToMakeOne) {
+  ::unsetenv("KRHR_TOKEN");
+  for (const char* args : {"--token short --duration 0", "--token 0123456789abcdef --duration 0"}) {
+    const auto r = run_krhr(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_NE(r.err.find("--token: the operator token must carry at least 128 bits"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("krhr token"), std::string::npos) << r.err;
+  }
+  const auto placeholder =
+      run_krhr("--duration 0", "", "KRHR_TOKEN=change-me-to-a-long-random-secret");
+  EXPECT_EQ(placeholder.exit_code, 2);
+  EXPECT_NE(placeholder.err.find("KRHR_TOKEN: the operator token is the placeholder of the "
+                                 "systemd unit"),
+            std::string::npos)
+      << placeholder.err;
+}
+
+TEST(StationCommand, RefusesABindBeyondLoopbackWithoutTlsUnlessPlainHttpIsAllowed) {
+  const std::string token = "--token 0123456789abcdef0123456789abcdef";
+  const auto r = run_krhr("--bind 0.0.0.0 --port 0 --duration 0 " + token);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--bind 0.0.0.0 reaches beyond this machine, and without TLS the operator "
+                       "token and every command would travel in clear text: give --tls-cert"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("--allow-plain-http"), std::string::npos) << r.err;
+  // Allowed, the station gets as far as binding: 192.0.2.1 (TEST-NET) is no address of this
+  // machine, so nothing is exposed; the refusal is the bind's, not the security check's.
+  const auto allowed = run_krhr("--bind 192.0.2.1 --port 0 --duration 0 --print-hz 0 --db '" +
+                                (test::scratch_dir() / "plain.db").string() + "' " + token +
+                                " --allow-plain-http " + config_arg());
+  EXPECT_EQ(allowed.exit_code, 1) << allowed.err;
+  EXPECT_NE(allowed.err.find("cannot bind 192.0.2.1"), std::string::npos) << allowed.err;
+}
+
+TEST(StationCommand, RefusesUnusableTlsFilesNamingThem) {
+  const auto dir = test::scratch_dir() / "bad-tls";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "garbage.pem") << "not a certificate\n";
+  const std::string missing = "--tls-cert '" + (dir / "none.crt").string() + "' --tls-key '" +
+                              (dir / "none.key").string() + "' --duration 0";
+  auto r = run_krhr(missing);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--tls-cert " + (dir / "none.crt").string() + ": no such file"),
+            std::string::npos)
+      << r.err;
+  r = run_krhr("--tls-cert '" + (dir / "garbage.pem").string() + "' --tls-key '" +
+               (dir / "garbage.pem").string() + "' --duration 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("garbage.pem: not a PEM certificate"), std::string::npos) << r.err;
+  // A key that is not the certificate's.
+  ASSERT_EQ(run_krhr("tls-selfsigned '" + (dir / "a").string() + "' --name a.lab").exit_code, 0);
+  ASSERT_EQ(run_krhr("tls-selfsigned '" + (dir / "b").string() + "' --name b.lab").exit_code, 0);
+  r = run_krhr("--tls-cert '" + (dir / "a" / "krhr.crt").string() + "' --tls-key '" +
+               (dir / "b" / "krhr.key").string() + "' --duration 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is not the key of the certificate"), std::string::npos) << r.err;
+}
+
+TEST(StationCommand, TokenPrintsAFresh128BitTokenEachTime) {
+  const auto a = run_krhr("token");
+  const auto b = run_krhr("token");
+  ASSERT_EQ(a.exit_code, 0);
+  EXPECT_TRUE(std::regex_match(a.out, std::regex("[0-9a-f]{32}\n"))) << a.out;
+  EXPECT_NE(a.out, b.out);
+  EXPECT_EQ(run_krhr("token --bogus").exit_code, 2);
+}
+
+// openssl(1), an independent reader of what `krhr tls-selfsigned` wrote.
+std::string openssl(const std::string& args) {
+  const auto out = test::scratch_dir() / "openssl.out";
+  const std::string cmd = "openssl " + args + " > '" + out.string() + "' 2>&1";
+  return std::system(cmd.c_str()) == 0 ? test::slurp(out) : "failed: " + test::slurp(out);
+}
+
+TEST(StationCommand, TlsSelfsignedWritesAKeyAndACertificateForTheNamesAndPrintsItsFingerprint) {
+  const auto dir = test::scratch_dir() / "lab-tls";
+  std::filesystem::remove_all(dir);
+  const auto r = run_krhr("tls-selfsigned '" + dir.string() +
+                          "' --name robot.lab --name robot --ip 10.1.2.3 --ip fd00::7 --days 30");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string crt = (dir / "krhr.crt").string();
+  const std::string key = (dir / "krhr.key").string();
+  EXPECT_EQ(std::filesystem::status(key).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("SHA-256 fingerprint: ([0-9A-F:]{95})")))
+      << r.out;
+  const std::string printed = m[1];
+  EXPECT_NE(openssl("x509 -in '" + crt + "' -noout -fingerprint -sha256").find(printed),
+            std::string::npos);
+  const std::string text = openssl("x509 -in '" + crt + "' -noout -text");
+  for (const char* expected :
+       {"DNS:robot.lab, DNS:robot, IP Address:10.1.2.3, IP Address:FD00:0:0:0:0:0:0:7", "CA:FALSE",
+        "TLS Web Server Authentication", "Digital Signature",
+        "Subject: O = krhr station, CN = robot.lab", "prime256v1"}) {
+    EXPECT_NE(text.find(expected), std::string::npos) << expected << "\n" << text;
+  }
+  // The key is the certificate's: their public keys are the same.
+  EXPECT_EQ(openssl("x509 -in '" + crt + "' -noout -pubkey"),
+            openssl("pkey -in '" + key + "' -pubout"));
+  EXPECT_NE(openssl("x509 -in '" + crt + "' -noout -checkend " + std::to_string(29 * 86400))
+                .find("will not expire"),
+            std::string::npos);
+  // Existing files stay unless --force; bad names are refused naming them.
+  const auto again = run_krhr("tls-selfsigned '" + dir.string() + "' --name robot.lab");
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("exists (give --force to replace it)"), std::string::npos) << again.err;
+  EXPECT_EQ(run_krhr("tls-selfsigned '" + dir.string() + "' --name robot.lab --force").exit_code,
+            0);
+  const auto bad = run_krhr("tls-selfsigned '" + dir.string() + "' --force --name 'a b'");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("'a b' is not a host name"), std::string::npos) << bad.err;
+  EXPECT_EQ(run_krhr("tls-selfsigned").exit_code, 2);
+}
+
 // One run: --port 0 prints the port it got; Host and Origin follow the allow-lists given on
 // the command line; SIGTERM stops it cleanly with exit code 0.
 TEST(StationCommand, ServesTheAllowedHostsAndOriginsOnAFreePortAndStopsOnSigterm) {
   const auto db = test::scratch_dir() / "station_command.db";
-  Station station({"--port", "0", "--db", db.string(), "--print-hz", "0", "--token", "cli-token",
-                   "--allow-host", "robot.lab", "--allow-host", "Station.Example", "--allow-origin",
-                   "http://dash.lab:9000", "--allow-origin", "https://ui.lab/", "--config",
+  Station station({"--port", "0", "--db", db.string(), "--print-hz", "0", "--token",
+                   "cli-token-0123456789abcdef", "--allow-host", "robot.lab", "--allow-host",
+                   "Station.Example", "--allow-origin", "http://dash.lab:9000", "--allow-origin",
+                   "https://ui.lab/", "--config",
                    std::string(KRHR_SOURCE_DIR) + "/config/robot.json"});
   const auto port = station.port(std::chrono::seconds(30));
   ASSERT_TRUE(port) << station.out() << station.err();
   ASSERT_NE(*port, 0);
+  // A configured token is never printed.
+  EXPECT_EQ(station.out().find("cli-token-0123456789abcdef"), std::string::npos) << station.out();
+  EXPECT_NE(station.out().find("(operator: add ?token= with the configured token)"),
+            std::string::npos)
+      << station.out();
   const std::string p = ":" + std::to_string(*port);
 
   // Host: the bind address and loopback names, the allowed names (any case, with or without

@@ -63,7 +63,7 @@ try {
   browser = await launchBrowser();
   console.log(`browser test ${scenario}: station ${station.base}, chromium ${browser.version()}`);
   await run({
-    station, browser, artifacts, docs,
+    station, browser, artifacts, docs, krhr,
     // Starts another station (e.g. on the same port after stopping the first); stopped at the end.
     restartStation: async (options) => {
       station = await startStation(krhr, { web, ...options });

@@ -7,7 +7,7 @@
 
 namespace krhr::test {
 
-inline constexpr const char* kTestToken = "test-operator-token";
+inline constexpr const char* kTestToken = "0123456789abcdef0123456789abcdef";  // 128 bits
 
 // The simulated station in real time with its server on a free loopback port.
 struct LiveStation {

@@ -20,7 +20,7 @@ namespace krhr::test {
 namespace {
 
 using nlohmann::json;
-constexpr const char* kToken = "session-api-test-token";
+constexpr const char* kToken = "session-api-test-token-0123456789";
 
 std::vector<std::string> split(const std::string& text, char by) {
   std::vector<std::string> parts;

@@ -23,7 +23,7 @@ namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-constexpr const char* kToken = "recording-test-token";
+constexpr const char* kToken = "recording-test-token-0123456789";
 constexpr double kControlHz = 1000;  // config/robot.json: drives.rate_hz
 constexpr double kLogHz = 250;
 
@@ -41,7 +41,7 @@ std::vector<std::string> station_args(const std::filesystem::path& db, double du
   return args;
 }
 
-// The port in "krhr: operator station at http://127.0.0.1:PORT/?token=...".
+// The port in "krhr: operator station at http://127.0.0.1:PORT/ ...".
 unsigned short port_of(const std::string& out) {
   std::smatch m;
   static const std::regex url(R"(operator station at http://127\.0\.0\.1:(\d+)/)");

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace krhr::test {
 
@@ -33,11 +35,16 @@ class WsClient {
     if (receive_buffer_bytes > 0) {
       socket.set_option(net::socket_base::receive_buffer_size(receive_buffer_bytes));
     }
-    socket.connect({net::ip::make_address("127.0.0.1"), port_});
-    if (origin) {
-      ws_.set_option(websocket::stream_base::decorator(
-          [o = *origin](websocket::request_type& req) { req.set(http::field::origin, o); }));
-    }
+    if (source_address) socket.bind({net::ip::make_address(*source_address), 0});
+    beast::error_code connect_ec;
+    socket.connect({net::ip::make_address("127.0.0.1"), port_}, connect_ec);
+    if (connect_ec) return 0;
+    ws_.set_option(websocket::stream_base::decorator(
+        [o = origin, h = request_headers](websocket::request_type& req) {
+          if (o) req.set(http::field::origin, *o);
+          for (const auto& [name, value] : h)
+            req.set(name, value);
+        }));
     ws_.read_message_max(64 * 1024 * 1024);
     bool done = false;
     beast::error_code result;
@@ -120,7 +127,13 @@ class WsClient {
   websocket::stream<beast::tcp_stream>& stream() { return ws_; }
   net::io_context& context() { return ioc_; }
 
+  [[nodiscard]] const websocket::response_type& response() const { return response_; }
+
   std::vector<nlohmann::json> events;  // events seen while waiting for replies
+  // Set before connect(): the local address to connect from (any of 127.0.0.0/8 on Linux),
+  // and extra headers of the upgrade request.
+  std::optional<std::string> source_address;
+  std::vector<std::pair<std::string, std::string>> request_headers;
 
  private:
   bool run_until(const bool& done, std::chrono::milliseconds timeout) {

@@ -1,5 +1,6 @@
-// The WebSocket to the station (/ws): connects with the operator token, reconnects on its own,
-// numbers commands and resolves each with its ack or rejects it with the server's error.
+// The WebSocket to the station (/ws): connects with the operator token (in the subprotocol
+// `krhr.token.<token>`, next to `krhr`), reconnects on its own, numbers commands and resolves
+// each with its ack or rejects it with the server's error.
 //
 // Events (EventTarget): 'status' {detail: {status, attempt}}, 'message' {detail: message}
 // for every server message but state. States are not dispatched: the latest one is kept in
@@ -8,6 +9,7 @@
 
 const COMMAND_TIMEOUT_MS = 4000;
 const RETRY_MS = [500, 1000, 2000, 3000];
+const TOKEN_CHARS = /^[A-Za-z0-9._~-]+$/;
 
 export class CommandError extends Error {
   constructor(reply) {
@@ -37,8 +39,12 @@ export class Connection extends EventTarget {
 
   connect() {
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-    const query = this.token ? `?token=${encodeURIComponent(this.token)}` : '';
-    const ws = new WebSocket(`${scheme}://${location.host}/ws${query}`);
+    // The token rides in a subprotocol of the upgrade request, a header: never in a URL (which
+    // proxies and logs keep). The server answers `krhr`. A token with characters no station
+    // accepts could not be a subprotocol (the constructor would throw): not sent.
+    const protocols = ['krhr'];
+    if (TOKEN_CHARS.test(this.token)) protocols.push(`krhr.token.${this.token}`);
+    const ws = new WebSocket(`${scheme}://${location.host}/ws`, protocols);
     this.ws = ws;
     this.#setStatus(this.everConnected ? 'reconnecting' : 'connecting');
     ws.onopen = () => {

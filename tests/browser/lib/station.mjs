@@ -4,7 +4,7 @@ import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 
-const URL_LINE = /krhr: operator station at (http:\/\/\S+)/;
+const URL_LINE = /krhr: operator station at (https?:\/\/\S+)/;
 
 export async function startStation(krhr, { duration = 120, extraArgs = [], web = null, port = 0, db = null } = {}) {
   const dir = mkdtempSync(join(tmpdir(), 'krhr-browser-'));
@@ -13,7 +13,7 @@ export async function startStation(krhr, { duration = 120, extraArgs = [], web =
   if (web) args.push('--web', web);
   const child = spawn(krhr, args, { stdio: ['ignore', 'pipe', 'pipe'] });
   let output = '';
-  const url = await new Promise((resolve, reject) => {
+  const printed = await new Promise((resolve, reject) => {
     const timer = setTimeout(() => reject(new Error(`krhr printed no URL within 20 s:\n${output}`)), 20000);
     const onData = (chunk) => {
       output += chunk;
@@ -27,9 +27,12 @@ export async function startStation(krhr, { duration = 120, extraArgs = [], web =
     child.stderr.setEncoding('utf8').on('data', onData);
     child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`krhr exited (${code}) before printing its URL:\n${output}`)); });
   });
-  const parsed = new URL(url);
-  const token = parsed.searchParams.get('token');
+  const parsed = new URL(printed);
+  // A token given on the command line is not printed: taken from the arguments.
+  const given = extraArgs.indexOf('--token');
+  const token = parsed.searchParams.get('token') ?? (given >= 0 ? extraArgs[given + 1] : null);
   const base = `${parsed.protocol}//${parsed.host}`;
+  const url = parsed.searchParams.has('token') || !token ? printed : `${base}/?token=${token}`;
   return {
     url, token, base, db, dir, child,
     output: () => output,
