@@ -317,7 +317,8 @@ TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEachWhileTheLoopKe
   int errors = 0;
   int states = 0;
   std::uint64_t sent = 0;
-  for (std::uint64_t id = 1; id <= 3000 || Clock::now() - t0 < 3s; ++id) {
+  // Ends after a whole batch: the replies of every command sent are read and counted.
+  for (std::uint64_t id = 1; id <= 3000 || Clock::now() - t0 < 3s || (id - 1) % 50 != 0; ++id) {
     sent = id;
     json args = json::object();
     const int n = static_cast<int>(rng() % 3);
