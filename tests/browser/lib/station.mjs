@@ -1,4 +1,6 @@
-// Starts `krhr --sim` on a free port with a fresh database and returns its URL and token.
+// Starts `krhr --sim` on a free port with a fresh database and returns its URL and token. Its
+// --duration only ends a station a crashed test left behind: stop() ends it; a scenario on a
+// loaded machine may take minutes.
 import { spawn } from 'node:child_process';
 import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -6,7 +8,7 @@ import { join } from 'node:path';
 
 const URL_LINE = /krhr: operator station at (https?:\/\/\S+)/;
 
-export async function startStation(krhr, { duration = 120, extraArgs = [], web = null, port = 0, db = null } = {}) {
+export async function startStation(krhr, { duration = 900, extraArgs = [], web = null, port = 0, db = null } = {}) {
   const dir = mkdtempSync(join(tmpdir(), 'krhr-browser-'));
   db ??= join(dir, 'session.db');
   const args = ['--sim', '--port', String(port), '--db', db, '--duration', String(duration), ...extraArgs];
