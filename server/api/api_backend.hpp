@@ -40,6 +40,15 @@ struct ServerCounters {
   std::uint64_t foxglove_clients = 0;         // connected to /foxglove
   std::uint64_t foxglove_messages_sent = 0;   // Message Data written, all Foxglove clients
   std::uint64_t foxglove_frames_dropped = 0;  // telemetry ticks replaced before written
+  double io_cpu_s = 0;  // CPU time of the io threads since start
+  // Connections (ConnectionLimiter) and tokens (OperatorAuth).
+  std::uint64_t connections_open = 0;
+  std::uint64_t connections_refused_total_cap = 0;
+  std::uint64_t connections_refused_address_cap = 0;
+  std::uint64_t connections_refused_no_descriptor = 0;
+  std::uint64_t accept_errors = 0;
+  std::uint64_t auth_failures = 0;   // wrong operator tokens
+  std::uint64_t auth_throttled = 0;  // tokens not checked: their address had to wait
 };
 
 // What the REST handlers need from the server (the seam that keeps them testable); the
@@ -53,6 +62,8 @@ class ApiBackend : public LeaseAuthority {
   [[nodiscard]] virtual bool simulated() const = 0;
   // The session store's health, when the station records a session.
   [[nodiscard]] virtual std::optional<store::StoreHealth> store_health() const = 0;
+  // The operator token (compare with check_bearer() of token.hpp).
+  [[nodiscard]] virtual std::string_view operator_token() const = 0;
   // Sends a command to the control thread; `done` runs once, on an io thread.
   virtual void submit(controller::Command command, CommandDone done) = 0;
 };

@@ -3,19 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include "server/api/rest_api.hpp"
+#include "server/api/token.hpp"
 
 namespace krhr::server {
-
-std::optional<std::string_view> bearer_token(const HttpRequest& req) {
-  const auto auth = req.find(http::field::authorization);
-  if (auth == req.end()) return std::nullopt;
-  const std::string_view value(auth->value().data(), auth->value().size());
-  constexpr std::string_view kScheme = "Bearer ";
-  if (value.size() <= kScheme.size() || value.substr(0, kScheme.size()) != kScheme) {
-    return std::nullopt;
-  }
-  return value.substr(kScheme.size());
-}
 
 std::optional<HttpResponse> refuse_without_lease(const HttpRequest& req,
                                                  const LeaseAuthority& authority,
@@ -28,7 +18,7 @@ std::optional<HttpResponse> refuse_without_lease(const HttpRequest& req,
     res.set(http::field::www_authenticate, "Bearer");
     return res;
   }
-  if (!authority.operator_token(*token)) {
+  if (!authority.is_operator_token(*token)) {
     return json_error(req, http::status::forbidden, "forbidden", "",
                       "the bearer token is not the operator token");
   }

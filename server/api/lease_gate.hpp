@@ -25,15 +25,12 @@ class LeaseAuthority {
  public:
   virtual ~LeaseAuthority() = default;
   // Whether `bearer` is the operator token (constant-time).
-  [[nodiscard]] virtual bool operator_token(std::string_view bearer) const = 0;
+  [[nodiscard]] virtual bool is_operator_token(std::string_view bearer) const = 0;
   // True if `key` is the current lease's key (never for an empty one). Otherwise `holder` says
   // who holds the lease (nothing: nobody).
   [[nodiscard]] virtual bool lease_key_valid(std::string_view key,
                                              std::optional<LeaseHolder>& holder) const = 0;
 };
-
-// The token of `Authorization: Bearer <token>`; nothing without that header (or scheme).
-[[nodiscard]] std::optional<std::string_view> bearer_token(const HttpRequest& req);
 
 // The check every REST write that changes the robot's behaviour makes first: the operator
 // token (401 without, 403 wrong) and the lease (409 `not_operator`, naming the holder and how

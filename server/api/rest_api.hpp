@@ -5,6 +5,7 @@
 
 #include "server/api/api_backend.hpp"
 #include "server/api/router.hpp"
+#include "server/api/token.hpp"
 
 namespace krhr::server {
 

@@ -261,14 +261,15 @@ void only_keys(const json& object, const std::string& prefix,
 }
 
 void require_operator(const HttpRequest& req, const std::string& token, std::string_view what) {
-  const auto bearer = bearer_token(req);
-  if (!bearer) {
-    throw RequestError{http::status::unauthorized, "unauthorized", "",
-                       std::string(what) + " needs Authorization: Bearer <operator token>"};
-  }
-  if (!tokens_equal(token, *bearer)) {
-    throw RequestError{http::status::forbidden, "forbidden", "",
-                       "the bearer token is not the operator token"};
+  switch (check_bearer(req, token)) {
+    case BearerCheck::kMissing:
+      throw RequestError{http::status::unauthorized, "unauthorized", "",
+                         std::string(what) + " needs Authorization: Bearer <operator token>"};
+    case BearerCheck::kWrong:
+      throw RequestError{http::status::forbidden, "forbidden", "",
+                         "the bearer token is not the operator token"};
+    case BearerCheck::kOk:
+      return;
   }
 }
 

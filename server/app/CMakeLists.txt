@@ -13,6 +13,8 @@ add_executable(krhr
   bus_tool_options.cpp
   sim_drives_command.cpp
   drives_command.cpp
+  token_command.cpp
+  tls_selfsigned_command.cpp
 )
 target_include_directories(krhr PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr PRIVATE krhr_build_flags krhr_kinematics krhr_config krhr_canopen krhr_sim

@@ -10,6 +10,8 @@ int run_bus_plan(std::span<const std::string_view> args);
 int run_sessions(std::span<const std::string_view> args);
 int run_sim_drives(std::span<const std::string_view> args);
 int run_drives(std::span<const std::string_view> args);
+int run_token(std::span<const std::string_view> args);
+int run_tls_selfsigned(std::span<const std::string_view> args);
 
 std::span<const Command> commands() {
   static const Command kCommands[] = {
@@ -22,6 +24,10 @@ std::span<const Command> commands() {
       {"sim-drives", "serve the simulated drives on CAN buses (SocketCAN or cannelloni UDP)",
        run_sim_drives},
       {"drives", "scan or check real drives on the buses without enabling them", run_drives},
+      {"token", "print a fresh operator token (128 random bits, 32 hex digits)", run_token},
+      {"tls-selfsigned",
+       "make a key and a self-signed certificate for a lab (prints the fingerprint)",
+       run_tls_selfsigned},
   };
   return kCommands;
 }

@@ -48,27 +48,29 @@ bool FoxgloveSession::offers_subprotocol(std::string_view header) noexcept {
   return false;
 }
 
-FoxgloveSession::FoxgloveSession(beast::tcp_stream&& stream, FoxgloveHub& hub, std::string remote)
+FoxgloveSession::FoxgloveSession(WsStream&& stream, FoxgloveHub& hub, std::string remote)
     : ws_(std::move(stream)), hub_(hub), remote_(std::move(remote)) {}
 
 void FoxgloveSession::run(HttpRequest req) {
-  beast::get_lowest_layer(ws_).expires_never();
-  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
-    res.set(beast::http::field::server, "krhr/" KRHR_VERSION);
-    res.set(beast::http::field::sec_websocket_protocol, std::string(kSubprotocol));
-  }));
-  ws_.read_message_max(kMaxMessageBytes);
-  ws_.auto_fragment(false);
-  ws_.control_callback([this](websocket::frame_type kind, beast::string_view payload) {
-    if (kind != websocket::frame_type::pong) return;
-    if (flow_.on_pong(std::string_view(payload.data(), payload.size())) && frame_slot_) {
-      net::post(ws_.get_executor(), [self = shared_from_this()] { self->do_write(); });
-    }
-  });
+  ws_.tcp().expires_never();
   auto self = shared_from_this();
   auto request = std::make_shared<HttpRequest>(std::move(req));
-  ws_.async_accept(*request, [self, request](beast::error_code ec) { self->on_accept(ec); });
+  ws_.visit([&](auto& ws) {
+    ws.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+      res.set(beast::http::field::server, "krhr/" KRHR_VERSION);
+      res.set(beast::http::field::sec_websocket_protocol, std::string(kSubprotocol));
+    }));
+    ws.read_message_max(kMaxMessageBytes);
+    ws.auto_fragment(false);
+    ws.control_callback([this](websocket::frame_type kind, beast::string_view payload) {
+      if (kind != websocket::frame_type::pong) return;
+      if (flow_.on_pong(std::string_view(payload.data(), payload.size())) && frame_slot_) {
+        net::post(ws_.get_executor(), [self = shared_from_this()] { self->do_write(); });
+      }
+    });
+    ws.async_accept(*request, [self, request](beast::error_code ec) { self->on_accept(ec); });
+  });
 }
 
 void FoxgloveSession::on_accept(beast::error_code ec) {
@@ -82,14 +84,16 @@ void FoxgloveSession::on_accept(beast::error_code ec) {
 }
 
 void FoxgloveSession::do_read() {
-  ws_.async_read(read_buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t n) {
-    self->on_read(ec, n);
+  ws_.visit([&](auto& ws) {
+    ws.async_read(read_buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->on_read(ec, n);
+    });
   });
 }
 
 void FoxgloveSession::on_read(beast::error_code ec, std::size_t) {
   if (ec) return fail(ec);
-  if (ws_.got_binary()) {
+  if (ws_.visit([](auto& ws) { return ws.got_binary(); })) {
     malformed("binary messages (client publishing) are not supported: this server only streams");
   } else {
     const auto data = read_buffer_.cdata();
@@ -174,9 +178,11 @@ void FoxgloveSession::malformed(std::string message) {
   status(kError, std::move(message));
   if (abuse_.note() && !closing_) {
     closing_ = true;
-    ws_.async_close(
-        websocket::close_reason(websocket::close_code::policy_error, "too many malformed messages"),
-        [self = shared_from_this()](beast::error_code ec) { self->fail(ec); });
+    ws_.visit([&](auto& ws) {
+      ws.async_close(websocket::close_reason(websocket::close_code::policy_error,
+                                             "too many malformed messages"),
+                     [self = shared_from_this()](beast::error_code ec) { self->fail(ec); });
+    });
   }
 }
 
@@ -208,8 +214,10 @@ void FoxgloveSession::close(websocket::close_code code, std::string reason) {
   net::post(ws_.get_executor(), [self = shared_from_this(), code, r = std::move(reason)] {
     if (!self->open_ || self->closing_ || self->closed_) return;
     self->closing_ = true;
-    self->ws_.async_close(websocket::close_reason(code, r),
-                          [self](beast::error_code ec) { self->fail(ec); });
+    self->ws_.visit([&](auto& ws) {
+      ws.async_close(websocket::close_reason(code, r),
+                     [self](beast::error_code ec) { self->fail(ec); });
+    });
   });
 }
 
@@ -239,9 +247,11 @@ void FoxgloveSession::do_write() {
     writing_text_ = std::move(texts_.front());
     texts_.pop_front();
     writing_ = true;
-    ws_.text(true);
-    ws_.async_write(net::buffer(*writing_text_),
-                    [self](beast::error_code ec, std::size_t) { self->on_write(ec); });
+    ws_.visit([&](auto& ws) {
+      ws.text(true);
+      ws.async_write(net::buffer(*writing_text_),
+                     [self](beast::error_code ec, std::size_t) { self->on_write(ec); });
+    });
     return;
   }
   // The batch being written first, then queued events, then a ping, then the newest tick.
@@ -254,10 +264,12 @@ void FoxgloveSession::do_write() {
       for (int i = 0; i < 8; ++i)
         header_[5 + i] = static_cast<char>((writing_batch_->time_ns >> (8 * i)) & 0xFF);
       writing_ = true;
-      ws_.binary(true);
       const std::array<net::const_buffer, 2> buffers{net::buffer(header_), net::buffer(m->payload)};
       messages_sent_.fetch_add(1);
-      ws_.async_write(buffers, [self](beast::error_code ec, std::size_t) { self->on_write(ec); });
+      ws_.visit([&](auto& ws) {
+        ws.binary(true);
+        ws.async_write(buffers, [self](beast::error_code ec, std::size_t) { self->on_write(ec); });
+      });
       return;
     }
     if (!batches_.empty()) {
@@ -268,7 +280,9 @@ void FoxgloveSession::do_write() {
     }
     if (flow_.ping_due()) {
       writing_ = true;
-      ws_.async_ping(flow_.next_ping(), [self](beast::error_code ec) { self->on_write(ec); });
+      ws_.visit([&](auto& ws) {
+        ws.async_ping(flow_.next_ping(), [self](beast::error_code ec) { self->on_write(ec); });
+      });
       return;
     }
     if (frame_slot_ && flow_.may_write()) {
@@ -300,7 +314,7 @@ void FoxgloveSession::fail(beast::error_code) {
   subscription_count_.store(0);
   if (open_) hub_.remove(*this);
   beast::error_code ignored;
-  beast::get_lowest_layer(ws_).socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
+  ws_.tcp().socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
 }
 
 }  // namespace krhr::server

@@ -16,6 +16,7 @@
 #include "server/net/abuse_window.hpp"
 #include "server/net/foxglove_hub.hpp"
 #include "server/net/pong_flow_control.hpp"
+#include "server/net/stream.hpp"
 
 namespace krhr::server {
 
@@ -36,8 +37,6 @@ namespace websocket = boost::beast::websocket;
 // bounded queue; a slow client never slows the loop or the other clients.
 class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession> {
  public:
-  // The transport, in one place (the listener's plain TCP stream).
-  using Stream = websocket::stream<beast::tcp_stream>;
   static constexpr std::string_view kSubprotocol = "foxglove.websocket.v1";
   static constexpr std::size_t kMaxQueuedBatches = 256;  // events waiting; more are dropped
   static constexpr std::size_t kMaxQueuedTexts = 64;     // status replies waiting
@@ -46,7 +45,7 @@ class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession> {
   // Whether a Sec-WebSocket-Protocol header offers kSubprotocol.
   [[nodiscard]] static bool offers_subprotocol(std::string_view header) noexcept;
 
-  FoxgloveSession(beast::tcp_stream&& stream, FoxgloveHub& hub, std::string remote);
+  FoxgloveSession(WsStream&& stream, FoxgloveHub& hub, std::string remote);
 
   // Completes the upgrade `req` (selecting kSubprotocol), then sends Server Info and Advertise.
   void run(HttpRequest req);
@@ -79,7 +78,7 @@ class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession> {
   void on_write(beast::error_code ec);
   void fail(beast::error_code ec);
 
-  Stream ws_;
+  WsStream ws_;  // plain or TLS
   FoxgloveHub& hub_;
   const std::string remote_;
   beast::flat_buffer read_buffer_;
