@@ -40,7 +40,6 @@ struct ServerCounters {
   std::uint64_t foxglove_clients = 0;         // connected to /foxglove
   std::uint64_t foxglove_messages_sent = 0;   // Message Data written, all Foxglove clients
   std::uint64_t foxglove_frames_dropped = 0;  // telemetry ticks replaced before written
-  double io_cpu_s = 0;  // CPU time of the io threads since start
   // Connections (ConnectionLimiter) and tokens (OperatorAuth).
   std::uint64_t connections_open = 0;
   std::uint64_t connections_refused_total_cap = 0;
