@@ -63,6 +63,9 @@ export async function run({ station, newPage, shot }) {
   // Move to start: hold the button until the robot is at waypoint 1.
   const start = program.waypoints[0].p;
   const toStart = page.locator('#page-teach [data-ref="toStart"]');
+  // The page enables the button on a later frame (the robot resting, the program known); a
+  // press on a disabled button does nothing, which a busy machine made the test do.
+  await waitFor(() => toStart.isEnabled(), 'Move to start enabled', { timeoutMs: 30000 });
   const box = await toStart.boundingBox();
   await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
   await page.mouse.down();
