@@ -15,7 +15,7 @@ using nlohmann::json;
 constexpr const char* kAllowedKeys =
     "platform_mass_kg, platform_com_m, platform_inertia_kgm2, jaw_mass_kg, rotor_inertia_kgm2, "
     "link_inertia_kgm2, viscous_Nms, coulomb_Nm, coulomb_smoothing_rad_s, gravity_m_s2, "
-    "substeps";
+    "substeps, hand_max_force_N, hand_max_torque_Nm";
 
 std::string shown(const json& v) {
   std::string s = v.dump();
@@ -126,6 +126,8 @@ sim::RobotDynamicsParams parse_sim_section(const json& obj, std::string_view sou
            p.coulomb_smoothing_rad_s);
   r.number("gravity_m_s2", Bound::kNonNegative, "an acceleration >= 0 in m/s^2", p.gravity_m_s2);
   r.integer("substeps", 1, 64, p.substeps);
+  r.number("hand_max_force_N", Bound::kPositive, "a force > 0 in N", p.hand_max_force_N);
+  r.number("hand_max_torque_Nm", Bound::kPositive, "a torque > 0 in N m", p.hand_max_torque_Nm);
   r.reject_unknown();
 
   // Principal moments of a rigid body satisfy the triangle inequality.
@@ -160,6 +162,8 @@ json sim_params_to_json(const sim::RobotDynamicsParams& p) {
       {"coulomb_smoothing_rad_s", p.coulomb_smoothing_rad_s},
       {"gravity_m_s2", p.gravity_m_s2},
       {"substeps", p.substeps},
+      {"hand_max_force_N", p.hand_max_force_N},
+      {"hand_max_torque_Nm", p.hand_max_torque_Nm},
   };
 }
 

@@ -5,6 +5,7 @@ add_library(krhr_controller STATIC
   beta3_policy.cpp
   controller.cpp
   controller_motion.cpp
+  fault_detail.cpp
   params.cpp
   safety_walls.cpp
 )

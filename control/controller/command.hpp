@@ -7,6 +7,7 @@
 
 #include "control/controller/mode.hpp"
 #include "control/controller/params.hpp"
+#include "control/rt/event.hpp"
 
 namespace krhr::controller {
 
@@ -32,6 +33,7 @@ enum class CommandKind : std::uint8_t {
   kStopMotion,  // smooth stop of jog or playback, then hold
   kStep,        // in a paused playback: on to the next rest point
   kSetSpeed,    // value = speed scale 0..1
+  kSetParams,   // param_update_id = the update staged through StationChannels::param_updates
 };
 
 // Command::flags bits.
@@ -47,7 +49,18 @@ struct Command {
   std::array<double, 6> vec{};
   std::array<double, 4> quat_wxyz{1, 0, 0, 0};
   std::uint64_t path_id = 0;
+  std::uint64_t param_update_id = 0;
   std::uint8_t flags = 0;
+  // Who sent it: the events it causes carry it (their `role` in the session log).
+  rt::Actor actor = rt::Actor::kSystem;
+};
+
+// Several live parameters changed at once (a parameter set loaded, a reset): the controller
+// checks the whole resulting set first and applies every value or none. Staged like a path.
+struct ParamUpdate {
+  std::uint64_t id = 0;
+  ParamSet values;
+  std::array<bool, kParamCount> given{};  // values[i] is to be applied
 };
 
 enum class CommandStatus : std::uint8_t {

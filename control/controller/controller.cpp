@@ -25,6 +25,38 @@ rt::Event make_event(rt::EventKind kind, double t_s) noexcept {
   return e;
 }
 
+// Stamps the sender of a command on every event the command causes.
+class ActorSink final : public EventSink {
+ public:
+  ActorSink(EventSink& inner, rt::Actor actor) noexcept : inner_(inner), actor_(actor) {}
+  void emit(const rt::Event& event) noexcept override {
+    rt::Event stamped = event;
+    stamped.actor = actor_;
+    inner_.emit(stamped);
+  }
+
+ private:
+  EventSink& inner_;
+  rt::Actor actor_;
+};
+
+// The joint (0..8) where |v| is largest.
+int largest_at(const kin::Theta& v) noexcept {
+  int at = 0;
+  (void)v.cwiseAbs().maxCoeff(&at);
+  return at;
+}
+
+FaultDetail motor_detail(const char* prefix, int joint, double value, double limit) noexcept {
+  FaultDetail d;
+  char subject[24];
+  std::snprintf(subject, sizeof subject, "%s%d", prefix, joint + 1);
+  d.set_subject(subject);
+  d.value = value;
+  d.limit = limit;
+  return d;
+}
+
 }  // namespace
 
 Controller::Controller(const kin::Geometry& geometry, const ControllerConfig& config)
@@ -68,29 +100,40 @@ void Controller::set_mode(Mode mode, double t_s, EventSink& events) noexcept {
   }
 }
 
-void Controller::raise_fault(FaultCode code, double t_s, EventSink& events) noexcept {
+void Controller::raise_fault(FaultCode code, double t_s, EventSink& events,
+                             const FaultDetail& detail) noexcept {
   if (status_.mode == Mode::kFault) return;
   status_.fault = code;
+  status_.fault_detail = detail;
   rt::Event e = make_event(rt::EventKind::kFault, t_s);
   e.code = static_cast<std::int32_t>(code);
-  e.set_name("fault");
+  // The event names what crossed its limit (a sample column where there is one) and carries
+  // its value (new_value) and the limit (old_value); the text says it in words.
+  e.set_name(detail.known() ? detail.subject_view() : std::string_view("fault"));
+  e.new_value = detail.value;
+  e.old_value = detail.limit;
+  char words[112];
+  const std::size_t n = describe_fault(code, detail, words);
+  char text[160];
+  int length = std::snprintf(text, sizeof text, "%s%s%s", to_string(code).data(), n ? ": " : "",
+                             n ? words : "");
   if (status_.mode == Mode::kPlayback && runner_.active()) {
     const int waypoint = runner_.point().target_waypoint;
     e.detail = static_cast<std::uint32_t>(waypoint < 0 ? 0 : waypoint);
-    char text[160];
-    std::snprintf(text, sizeof text, "%s (playback towards waypoint %d)", to_string(code).data(),
-                  waypoint);
-    e.set_text(text);
-  } else {
-    e.set_text(to_string(code));
+    if (length > 0 && static_cast<std::size_t>(length) < sizeof text) {
+      std::snprintf(text + length, sizeof text - static_cast<std::size_t>(length),
+                    " (playback towards waypoint %d)", waypoint + 1);
+    }
   }
+  e.set_text(text);
   events.emit(e);
   set_mode(Mode::kFault, t_s, events);
   status_.enabling = false;
 }
 
 void Controller::command(const Command& c, double t_s, CommandResult& r,
-                         EventSink& events) noexcept {
+                         EventSink& outer) noexcept {
+  ActorSink events(outer, c.actor);
   r = CommandResult{};
   r.id = c.id;
   switch (c.kind) {
@@ -103,7 +146,8 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
         return;
       }
       if (from == Mode::kFault) {
-        r.set(CommandStatus::kRefused, "mode", "in fault: reset_fault first, then hold");
+        r.set(CommandStatus::kRefused, "mode",
+              "the robot is in fault: reset the fault first (it returns to hold)");
         return;
       }
       if ((from == Mode::kJog || from == Mode::kPlayback) && to == Mode::kHold) {
@@ -113,8 +157,7 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
         return;
       }
       if (from == Mode::kJog || from == Mode::kPlayback) {
-        r.set(CommandStatus::kRefused, "mode",
-              "in jog or playback: stop first (set_mode hold or stop), or estop");
+        r.set(CommandStatus::kRefused, "mode", "jog or playback is running: stop it first");
         return;
       }
       if (to == Mode::kJog || to == Mode::kPlayback) {
@@ -122,7 +165,8 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
         return;
       }
       if (to == Mode::kGuide && from == Mode::kDisabled) {
-        r.set(CommandStatus::kRefused, "mode", "enable first: set_mode hold, then guide");
+        r.set(CommandStatus::kRefused, "mode",
+              "the drives are off: switch to hold first, then guide");
         return;
       }
       if (is_motion_mode(to) && from == Mode::kDisabled && !last_positions_known_) {
@@ -144,6 +188,7 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
       e.set_text(to_string(status_.fault));
       events.emit(e);
       status_.fault = FaultCode::kNone;
+      status_.fault_detail = FaultDetail{};
       fault_reset_pending_ = true;
       fault_reset_since_s_ = t_s;
       // Straight back to hold where the robot is (it has no brakes: disabling would drop it).
@@ -151,29 +196,28 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
       set_mode(status_.kinematics_ok ? Mode::kHold : Mode::kDisabled, t_s, events);
       return;
     }
-    case CommandKind::kEstop:
-      raise_fault(FaultCode::kEstop, t_s, events);
+    case CommandKind::kEstop: {
+      FaultDetail who;
+      who.set_subject(c.actor == rt::Actor::kViewer ? "viewer" : "operator");
+      raise_fault(FaultCode::kEstop, t_s, events, who);
       return;
+    }
     case CommandKind::kSetParam: {
       if (c.param >= ParamId::kCount) {
         r.set(CommandStatus::kInvalid, "name", "unknown parameter");
         return;
       }
-      const ParamCheck check = check_param(params_, c.param, c.value);
+      const ParamCheck check = check_param_change(params_, c.param, c.value);
       if (check != ParamCheck::kOk) {
         r.set(CommandStatus::kInvalid, "value", to_string(check));
         return;
       }
-      const ParamInfo& info = param_info(c.param);
-      rt::Event e = make_event(rt::EventKind::kParamChange, t_s);
-      e.set_name(info.name);
-      e.set_text(info.unit);
-      e.old_value = params_[c.param];
-      e.new_value = c.value;
-      params_[c.param] = c.value;
-      events.emit(e);
+      apply_param(c.param, c.value, t_s, events);
       return;
     }
+    case CommandKind::kSetParams:
+      set_params(c, t_s, r, events);
+      return;
     case CommandKind::kGripper: {
       if (!std::isfinite(c.value) || c.value < geometry_.grip_min || c.value > geometry_.grip_max) {
         r.set(CommandStatus::kInvalid, "opening", "gripper opening outside grip_min..grip_max");
@@ -210,6 +254,52 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
       return;
   }
   r.set(CommandStatus::kInvalid, "name", "unknown command");
+}
+
+ParamCheck Controller::check_param_change(const ParamSet& set, ParamId id,
+                                          double value) const noexcept {
+  return check_param(set, id, value);
+}
+
+void Controller::apply_param(ParamId id, double value, double t_s, EventSink& events) noexcept {
+  const ParamInfo& info = param_info(id);
+  rt::Event e = make_event(rt::EventKind::kParamChange, t_s);
+  e.set_name(info.name);
+  e.set_text(info.unit);
+  e.old_value = params_[id];
+  e.new_value = value;
+  params_[id] = value;
+  events.emit(e);
+}
+
+void Controller::set_params(const Command& c, double t_s, CommandResult& r,
+                            EventSink& events) noexcept {
+  const ParamUpdate& u = staged_params_;
+  if (u.id != c.param_update_id || c.param_update_id == 0) {
+    r.set(CommandStatus::kInvalid, "name", "no parameter update staged for this command");
+    return;
+  }
+  // The whole resulting set is checked before anything changes: every value or none.
+  ParamSet next = params_;
+  for (std::size_t i = 0; i < kParamCount; ++i) {
+    if (u.given[i]) next.values[i] = u.values.values[i];
+  }
+  for (std::size_t i = 0; i < kParamCount; ++i) {
+    if (!u.given[i]) continue;
+    const auto id = static_cast<ParamId>(i);
+    const ParamCheck check = check_param_change(next, id, next[id]);
+    if (check != ParamCheck::kOk) {
+      char text[120];
+      std::snprintf(text, sizeof text, "%s: %s; nothing was changed", param_info(id).name.data(),
+                    to_string(check).data());
+      r.set(CommandStatus::kInvalid, param_info(id).name, text);
+      return;
+    }
+  }
+  for (std::size_t i = 0; i < kParamCount; ++i) {
+    const auto id = static_cast<ParamId>(i);
+    if (u.given[i] && next[id] != params_[id]) apply_param(id, next[id], t_s, events);
+  }
 }
 
 bool Controller::all_enabled(const DriveFeedback& fb) const noexcept {
@@ -319,7 +409,10 @@ void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
   if (fb.silent) return raise_fault(FaultCode::kDriveSilent, t_s, events);
   if (fb.bus_fault) return raise_fault(FaultCode::kBusFault, t_s, events);
   if (any_drive_faulted(fb)) {
-    return raise_fault(FaultCode::kDriveFault, t_s, events);
+    const auto first = std::find(fb.faulted.begin(), fb.faulted.end(), true);
+    const int joint = static_cast<int>(first - fb.faulted.begin());
+    return raise_fault(FaultCode::kDriveFault, t_s, events,
+                       motor_detail("drive_", joint, std::nan(""), std::nan("")));
   }
   if (config_.overrun_budget_per_s >= 0 &&
       fb.overruns - overruns_window_start_ >
@@ -328,17 +421,26 @@ void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
   }
   if (status_.enabling) return;
   if (!status_.kinematics_ok) return raise_fault(FaultCode::kKinematicsFailed, t_s, events);
-  if (walls_.violation != FaultCode::kNone) return raise_fault(walls_.violation, t_s, events);
+  if (walls_.violation != FaultCode::kNone) {
+    return raise_fault(walls_.violation, t_s, events, walls_.violation_detail);
+  }
   if (mode != Mode::kGuide) {
-    const double tracking = (status_.reference - fb.theta).cwiseAbs().maxCoeff();
-    if (tracking > params_[ParamId::kTrackingErrorMax]) {
-      return raise_fault(FaultCode::kTrackingError, t_s, events);
+    const kin::Theta error = status_.reference - fb.theta;
+    const int j = largest_at(error);
+    if (std::abs(error[j]) > params_[ParamId::kTrackingErrorMax]) {
+      return raise_fault(
+          FaultCode::kTrackingError, t_s, events,
+          motor_detail("theta_", j, std::abs(error[j]), params_[ParamId::kTrackingErrorMax]));
     }
   }
-  const double external = status_.external_torque_Nm.cwiseAbs().maxCoeff();
+  const int strongest = largest_at(status_.external_torque_Nm);
+  const double external = std::abs(status_.external_torque_Nm[strongest]);
   if ((mode == Mode::kJog || mode == Mode::kPlayback) &&
       external > params_[ParamId::kCollisionTorque]) {
-    return raise_fault(FaultCode::kCollision, t_s, events);
+    return raise_fault(
+        FaultCode::kCollision, t_s, events,
+        motor_detail("external_torque_", strongest, status_.external_torque_Nm[strongest],
+                     params_[ParamId::kCollisionTorque]));
   }
   const bool contact = mode != Mode::kGuide && external > params_[ParamId::kContactTorque];
   if (contact && !status_.contact) {

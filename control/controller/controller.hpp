@@ -6,6 +6,7 @@
 #include "control/controller/drive_io.hpp"
 #include "control/controller/event_sink.hpp"
 #include "control/controller/fault_code.hpp"
+#include "control/controller/fault_detail.hpp"
 #include "control/controller/mode.hpp"
 #include "control/controller/safety_walls.hpp"
 #include "control/controller/trajectory/path_runner.hpp"
@@ -18,6 +19,7 @@ namespace krhr::controller {
 struct ControllerStatus {
   Mode mode = Mode::kDisabled;
   FaultCode fault = FaultCode::kNone;
+  FaultDetail fault_detail;    // what crossed its limit (while in fault)
   bool enabling = false;       // a motion mode waits for the drives to be enabled
   bool kinematics_ok = false;  // forward kinematics of the measured joints succeeded
   kin::Theta reference = kin::Theta::Zero();
@@ -77,10 +79,20 @@ class Controller {
   [[nodiscard]] const JogState& jog() const noexcept { return jog_; }
   // Where the station copies a planned path before the kPlay / kMoveToStart naming it.
   [[nodiscard]] trajectory::PlannedPath& path_staging() noexcept { return staged_path_; }
+  // Where the station copies a parameter update before the kSetParams naming it.
+  [[nodiscard]] ParamUpdate& param_update_staging() noexcept { return staged_params_; }
 
  private:
   void set_mode(Mode mode, double t_s, EventSink& events) noexcept;
-  void raise_fault(FaultCode code, double t_s, EventSink& events) noexcept;
+  void raise_fault(FaultCode code, double t_s, EventSink& events,
+                   const FaultDetail& detail = {}) noexcept;
+  // Whether `value` may be given to `id` when the other values are `set` (both set_param and
+  // a whole parameter update go through it).
+  [[nodiscard]] ParamCheck check_param_change(const ParamSet& set, ParamId id,
+                                              double value) const noexcept;
+  void set_params(const Command& command, double t_s, CommandResult& result,
+                  EventSink& events) noexcept;
+  void apply_param(ParamId id, double value, double t_s, EventSink& events) noexcept;
   void begin_motion(const DriveFeedback& feedback) noexcept;
   // `candidate_solved`: candidate_ already holds the IK of hold_pose_ with this cycle's gripper
   // and beta_3 references (the jog checked its step with it), so it is not solved again.
@@ -130,6 +142,7 @@ class Controller {
   JogState jog_;
   trajectory::PathRunner runner_;
   trajectory::PlannedPath staged_path_{};
+  ParamUpdate staged_params_{};
   double heartbeat_t_s_ = -1e9;
   bool deadman_reported_ = false;
   bool feedforward_valid_ = false;  // the previous reference belongs to the same motion

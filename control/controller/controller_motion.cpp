@@ -124,7 +124,8 @@ void Controller::motion_command(const Command& c, double t_s, CommandResult& r,
 void Controller::start_path(const Command& c, double t_s, CommandResult& r,
                             EventSink& events) noexcept {
   if (status_.mode != Mode::kHold) {
-    return r.set(CommandStatus::kRefused, "mode", "play and move_to_start start from hold");
+    return r.set(CommandStatus::kRefused, "mode",
+                 "playing and moving to the start begin from hold");
   }
   if (status_.enabling || !status_.kinematics_ok || fault_reset_pending_) {
     return r.set(CommandStatus::kRefused, "mode", "drives are being enabled");
@@ -147,9 +148,10 @@ void Controller::start_path(const Command& c, double t_s, CommandResult& r,
   const double tol_rad = config_.play_start_tolerance_rad * (to_start ? 4.0 : 1.0);
   if (distance > tol_m || angle > tol_rad) {
     char text[120];
-    std::snprintf(text, sizeof text,
-                  "the robot is %.1f mm / %.3f rad from waypoint %d: move_to_start first",
-                  distance * 1e3, angle, path.first_waypoint);
+    std::snprintf(
+        text, sizeof text,
+        "the robot is %.1f mm and %.1f deg away from waypoint %d: move to the start first",
+        distance * 1e3, angle * 180 / 3.14159265358979323846, path.first_waypoint + 1);
     return r.set(CommandStatus::kRefused, "from", text);
   }
   heartbeat_t_s_ = t_s;
@@ -160,8 +162,9 @@ void Controller::start_path(const Command& c, double t_s, CommandResult& r,
   if ((c.flags & kPlayStep) != 0) runner_.step();
   status_.to_start = to_start;
   char text[80];
-  std::snprintf(text, sizeof text, "%s from waypoint %d, %.2f s nominal",
-                to_start ? "move to start" : "play", path.first_waypoint, path.duration_s);
+  std::snprintf(text, sizeof text, "%s waypoint %d, %.2f s nominal",
+                to_start ? "move to the start at" : "play from", path.first_waypoint + 1,
+                path.duration_s);
   operator_event(t_s, to_start ? "move_to_start" : "play", text, events);
 }
 

@@ -30,7 +30,7 @@ constexpr std::string_view to_string(FaultCode code) noexcept {
     case FaultCode::kNone:
       return "no fault";
     case FaultCode::kEstop:
-      return "stop requested by the operator";
+      return "stop requested (STOP)";
     case FaultCode::kNonFiniteFeedback:
       return "measured joint angle or velocity is not finite";
     case FaultCode::kKinematicsFailed:

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string_view>
 
 namespace krhr::controller {
 namespace {
@@ -17,6 +19,28 @@ bool beyond(double value, double lo, double hi, double tolerance) noexcept {
   return value > hi + tolerance || value < lo - tolerance;
 }
 
+// The fault level passed on the side that `value` is on.
+double level_passed(double value, double lo, double hi, double tolerance) noexcept {
+  return value > hi ? hi + tolerance : lo - tolerance;
+}
+
+// Records a violation with its detail; the subject is built from `name` and `index` (>= 1,
+// appended; 0: none), e.g. ("theta_", 4) -> "theta_4".
+void violate(WallResult& out, FaultCode code, std::string_view name, int index, double value,
+             double limit) noexcept {
+  out.violation = code;
+  char subject[24];
+  if (index > 0) {
+    std::snprintf(subject, sizeof subject, "%.*s%d", static_cast<int>(name.size()), name.data(),
+                  index);
+  } else {
+    std::snprintf(subject, sizeof subject, "%.*s", static_cast<int>(name.size()), name.data());
+  }
+  out.violation_detail.set_subject(subject);
+  out.violation_detail.value = value;
+  out.violation_detail.limit = limit;
+}
+
 void joint_walls(const kin::Geometry& g, const ControllerConfig& c, const kin::Theta& theta,
                  WallResult& out) noexcept {
   const double band = c.joint_wall_band_rad;
@@ -25,9 +49,11 @@ void joint_walls(const kin::Geometry& g, const ControllerConfig& c, const kin::T
     const int j = 3 * leg;
     const kin::Range* lims[3] = {&g.lim_th1, &g.lim_th2, &g.lim_th3};
     for (int a = 0; a < 3; ++a) {
-      out.torque_Nm[j + a] += limit_wall(theta[j + a], lims[a]->min, lims[a]->max, band, k);
-      if (beyond(theta[j + a], lims[a]->min, lims[a]->max, c.joint_fault_beyond_rad)) {
-        out.violation = FaultCode::kJointLimit;
+      const double th = theta[j + a];
+      out.torque_Nm[j + a] += limit_wall(th, lims[a]->min, lims[a]->max, band, k);
+      if (beyond(th, lims[a]->min, lims[a]->max, c.joint_fault_beyond_rad)) {
+        violate(out, FaultCode::kJointLimit, "theta_", j + a + 1, th,
+                level_passed(th, lims[a]->min, lims[a]->max, c.joint_fault_beyond_rad));
       }
     }
     // Relative limit on th_2 - th_3: the wall acts on both joints, in opposite senses.
@@ -36,7 +62,10 @@ void joint_walls(const kin::Geometry& g, const ControllerConfig& c, const kin::T
     out.torque_Nm[j + 1] += w;
     out.torque_Nm[j + 2] -= w;
     if (beyond(rel, g.lim_rel.min, g.lim_rel.max, c.joint_fault_beyond_rad)) {
-      out.violation = FaultCode::kJointLimit;
+      char name[16];
+      std::snprintf(name, sizeof name, "leg%d_rel", leg + 1);
+      violate(out, FaultCode::kJointLimit, name, 0, rel,
+              level_passed(rel, g.lim_rel.min, g.lim_rel.max, c.joint_fault_beyond_rad));
     }
   }
 }
@@ -49,7 +78,9 @@ void velocity_walls(const ControllerConfig& c, const kin::Theta& theta_dot,
     if (std::abs(v) > vmax) {
       out.torque_Nm[j] -= c.velocity_limit_damping_Nms * (v - std::copysign(vmax, v));
     }
-    if (std::abs(v) > 1.5 * vmax) out.violation = FaultCode::kVelocityLimit;
+    if (std::abs(v) > 1.5 * vmax) {
+      violate(out, FaultCode::kVelocityLimit, "theta_dot_", j + 1, v, std::copysign(1.5 * vmax, v));
+    }
   }
 }
 
@@ -61,7 +92,9 @@ void workspace_walls(const ControllerConfig& c, const kin::KinematicsState& s,
     const double x = s.pose.p[a];
     w[a] = limit_wall(x, box.min_m[a], box.max_m[a], box.band_m, box.stiffness_N_m);
     if (beyond(x, box.min_m[a], box.max_m[a], box.fault_beyond_m)) {
-      out.violation = FaultCode::kWorkspace;
+      constexpr const char* kAxes[] = {"p_x", "p_y", "p_z"};
+      violate(out, FaultCode::kWorkspace, kAxes[a], 0, x,
+              level_passed(x, box.min_m[a], box.max_m[a], box.fault_beyond_m));
     }
   }
   if (!w.isZero()) out.torque_Nm += kin::joint_torques_for_wrench(s, w);
@@ -70,9 +103,17 @@ void workspace_walls(const ControllerConfig& c, const kin::KinematicsState& s,
 void singularity_walls(const kin::Geometry& g, const ControllerConfig& c,
                        const kin::KinematicsState& s, const kin::Theta& theta_dot, double warn,
                        double stop, WallResult& out) noexcept {
+  char worst_name[24] = "platform_inv_cond";
   for (int leg = 0; leg < 3; ++leg) {
     const auto& m = s.legs[static_cast<std::size_t>(leg)].margins;
     const double margin = std::min({m.I1, m.I2, m.I3, m.II});
+    if (margin < out.worst_margin) {
+      const char* which = margin == m.I1   ? "I1"
+                          : margin == m.I2 ? "I2"
+                          : margin == m.I3 ? "I3"
+                                           : "II";
+      std::snprintf(worst_name, sizeof worst_name, "leg%d_%s", leg + 1, which);
+    }
     out.worst_margin = std::min(out.worst_margin, margin);
     if (margin >= warn) continue;
     out.singularity_wall_active = true;
@@ -101,8 +142,13 @@ void singularity_walls(const kin::Geometry& g, const ControllerConfig& c,
     out.torque_Nm.segment<3>(3 * leg) +=
         push * dir - c.singularity_wall_drag_Nms * depth * kin::leg_theta(theta_dot, leg);
   }
+  if (s.platform_margin.inv_cond < out.worst_margin) {
+    std::snprintf(worst_name, sizeof worst_name, "platform_inv_cond");
+  }
   out.worst_margin = std::min(out.worst_margin, s.platform_margin.inv_cond);
-  if (out.worst_margin < stop) out.violation = FaultCode::kMarginStop;
+  if (out.worst_margin < stop) {
+    violate(out, FaultCode::kMarginStop, worst_name, 0, out.worst_margin, stop);
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include "control/controller/controller_config.hpp"
 #include "control/controller/fault_code.hpp"
+#include "control/controller/fault_detail.hpp"
 #include "control/kinematics/geometry.hpp"
 #include "control/kinematics/kinematics_state.hpp"
 
@@ -11,7 +12,8 @@ namespace krhr::controller {
 // push the robot back towards the safe side; a limit passed anyway is a fault.
 struct WallResult {
   kin::Theta torque_Nm = kin::Theta::Zero();
-  FaultCode violation = FaultCode::kNone;  // first hard limit passed, if any
+  FaultCode violation = FaultCode::kNone;  // hard limit passed, if any (margins first)
+  FaultDetail violation_detail;            // what passed it, by how much
   double worst_margin = 1.0;               // smallest of every leg margin and the platform's
   bool singularity_wall_active = false;
 };

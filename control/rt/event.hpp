@@ -49,9 +49,15 @@ constexpr std::string_view to_string(EventKind kind) noexcept {
   return "unknown";
 }
 
+// Who caused an event: the station itself (the supervisor, a timeout, a drive), or a command
+// of the operator (the lease holder, or a REST call with the operator token) or of a viewer
+// (only STOP is open to viewers). Stored as the events' `role`.
+enum class Actor : std::uint8_t { kSystem, kOperator, kViewer };
+
 struct Event {
   double t_s = 0;  // session time
   EventKind kind = EventKind::kWarning;
+  Actor actor = Actor::kSystem;
   std::int32_t code = 0;     // fault code, EMCY code, ...
   std::uint32_t detail = 0;  // node id, lost count, waypoint index, ...
   double old_value = 0;

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/controller/fault_detail.hpp"
 #include "control/controller/mode.hpp"
 
 namespace krhr::rt {
@@ -41,6 +42,7 @@ struct StateSnapshot {
   std::uint64_t seq = 0;
   controller::Mode mode = controller::Mode::kDisabled;
   std::uint16_t fault_code = 0;
+  controller::FaultDetail fault_detail;  // what crossed its limit (in fault)
   bool enabling = false;
   bool kinematics_ok = false;
   bool simulated = true;
@@ -76,6 +78,11 @@ struct StateSnapshot {
   std::array<double, 9> torque_Nm{};
   std::array<double, 9> reference{};
   std::array<double, 9> external_torque_Nm{};
+
+  // Simulation: the wrench the virtual hand applies to the platform (base frame, at its origin).
+  bool hand_active = false;
+  Vec3 hand_force_N{};
+  Vec3 hand_torque_Nm{};
 
   TimingSnapshot timing;
   std::array<DriveSnapshot, 9> drives{};

@@ -18,6 +18,8 @@ struct StationChannels {
   SpscRing<controller::Command> commands{256};  // server -> control
   // server -> control: checked paths, pushed before the kPlay / kMoveToStart naming them.
   SpscRing<trajectory::PlannedPath> paths{4};
+  // server -> control: parameter updates, pushed before the kSetParams naming them.
+  SpscRing<controller::ParamUpdate> param_updates{4};
   SpscRing<controller::CommandResult> results{256};  // control -> server
   SpscRing<Event> events_for_store{1024};            // control -> logger
   SpscRing<Event> events_for_server{1024};           // control -> server

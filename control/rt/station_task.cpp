@@ -114,6 +114,11 @@ void StationTask::apply_commands(double t_s) noexcept {
         while (staged.id != c.path_id && channels_.paths.pop(staged)) {
         }
       }
+      if (c.kind == controller::CommandKind::kSetParams) {
+        controller::ParamUpdate& staged = controller_.param_update_staging();
+        while (staged.id != c.param_update_id && channels_.param_updates.pop(staged)) {
+        }
+      }
       controller_.command(c, t_s, r, sink);
     }
     (void)channels_.results.push(r);
@@ -147,6 +152,7 @@ void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
   s.seq = info.seq;
   s.mode = st.mode;
   s.fault_code = static_cast<std::uint16_t>(st.fault);
+  s.fault_detail = st.fault_detail;
   s.enabling = st.enabling;
   s.kinematics_ok = st.kinematics_ok;
   s.simulated = sim_ != nullptr;
@@ -168,6 +174,14 @@ void StationTask::publish(const CycleInfo& info, double t_s) noexcept {
   copy9(st.torque_Nm, s.torque_Nm);
   copy9(st.reference, s.reference);
   copy9(st.external_torque_Nm, s.external_torque_Nm);
+  if (sim_ != nullptr) {
+    const sim::HandWrench& hand = sim_->last_hand_wrench();
+    s.hand_active = sim_->hand().kind != sim::HandInput::Kind::kNone;
+    for (int a = 0; a < 3; ++a) {
+      s.hand_force_N[static_cast<std::size_t>(a)] = hand.force_N[a];
+      s.hand_torque_Nm[static_cast<std::size_t>(a)] = hand.torque_Nm[a];
+    }
+  }
 
   if (info.timing != nullptr) {
     const LoopTiming& t = *info.timing;

@@ -23,6 +23,10 @@ struct RobotDynamicsParams {
   double coulomb_smoothing_rad_s = 0.01;  // Coulomb = coulomb_Nm tanh(th_dot / this)
   double gravity_m_s2 = 9.81;
   int substeps = 4;  // fixed integration sub-steps per step() call
+  // The virtual hand pushes at most this hard (a person guiding a small platform by hand; the
+  // spring of a browser drag would otherwise grow with the distance dragged).
+  double hand_max_force_N = 30.0;
+  double hand_max_torque_Nm = 3.0;
 
   // Mass of the rigid body: platform and both jaws.
   [[nodiscard]] double rigid_mass_kg() const noexcept {

@@ -60,7 +60,11 @@ class SimulatedRobot::SimClock final : public canopen::Clock {
 
 SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamicsParams& physics,
                                const config::DrivesConfig& drives)
-    : geometry_(geometry), dynamics_(geometry, physics), clock_(std::make_unique<SimClock>(*this)) {
+    : geometry_(geometry),
+      dynamics_(geometry, physics),
+      clock_(std::make_unique<SimClock>(*this)),
+      hand_max_force_N_(physics.hand_max_force_N),
+      hand_max_torque_Nm_(physics.hand_max_torque_Nm) {
   if (drives.drive_count() != 9) {
     throw std::invalid_argument("the simulated robot has 9 joints, the drive plan lists " +
                                 std::to_string(drives.drive_count()) + " drives");
@@ -142,6 +146,13 @@ void SimulatedRobot::step_physics(double dt_s) noexcept {
                         hand_.d_lin_Ns_m, hand_.k_rot_Nm_rad, hand_.d_rot_Nms_rad);
       break;
   }
+  // A hand pushes no harder than a person does, however far a browser drag pulls the spring.
+  const auto cap = [](kin::Vector3d& v, double limit) {
+    const double n = v.norm();
+    if (n > limit) v *= limit / n;
+  };
+  cap(last_hand_.force_N, hand_max_force_N_);
+  cap(last_hand_.torque_Nm, hand_max_torque_Nm_);
   status_ = dynamics_.step(dt_s, torque, last_hand_);
 }
 

@@ -54,7 +54,8 @@ class SimulatedRobot {
 
   void set_hand(const HandInput& hand) noexcept { hand_ = hand; }
   [[nodiscard]] const HandInput& hand() const noexcept { return hand_; }
-  // The wrench the hand applied in the last physics step (for tests: the interaction force).
+  // The wrench the hand applied in the last physics step (for tests: the interaction force),
+  // capped at RobotDynamicsParams::hand_max_force_N and hand_max_torque_Nm.
   [[nodiscard]] const HandWrench& last_hand_wrench() const noexcept { return last_hand_; }
 
   [[nodiscard]] const RobotDynamics& dynamics() const noexcept { return dynamics_; }
@@ -80,6 +81,8 @@ class SimulatedRobot {
   std::chrono::nanoseconds max_step_{std::chrono::milliseconds(1)};
   HandInput hand_;
   HandWrench last_hand_;
+  double hand_max_force_N_;
+  double hand_max_torque_Nm_;
   bool live_ = false;
   DynamicsStatus status_ = DynamicsStatus::kOk;
   kin::Theta parking_ = kin::Theta::Zero();

@@ -33,9 +33,16 @@ struct Move {
   double speed_m_s = 0;
 };
 
+// The error field (program indices, from 0) and the words for a person (waypoints from 1).
 std::string segment_name(const PlanRequest& r, const Move& m) {
   if (r.start) return "segment start->" + std::to_string(m.target_index);
   return "segment " + std::to_string(m.target_index - 1) + "->" + std::to_string(m.target_index);
+}
+
+std::string segment_words(const PlanRequest& r, const Move& m) {
+  if (r.start) return "the move to waypoint " + std::to_string(m.target_index + 1);
+  return "the segment from waypoint " + std::to_string(m.target_index) + " to " +
+         std::to_string(m.target_index + 1);
 }
 
 std::optional<PlanError> check_waypoint(const kin::Geometry& g, const Waypoint& w,
@@ -140,8 +147,10 @@ PlanResult plan_path(const kin::Geometry& g, const PathLimits& limits, const Pat
   const int n = static_cast<int>(request.waypoints.size());
   if (n == 0) return fail("program", "the program has no waypoints: record some first");
   if (request.from < 0 || request.from >= n) {
-    return fail("from", "waypoint index " + std::to_string(request.from) + " outside 0.." +
-                            std::to_string(n - 1));
+    return fail("from", "there is no waypoint " + std::to_string(request.from + 1) +
+                            ": the program has " + std::to_string(n) + " (index " +
+                            std::to_string(request.from) + " outside 0.." + std::to_string(n - 1) +
+                            ")");
   }
   if (!(request.speed_factor > 0 && request.speed_factor <= 1)) {
     return fail("speed_factor", "speed factor must be in (0, 1]");
@@ -149,7 +158,7 @@ PlanResult plan_path(const kin::Geometry& g, const PathLimits& limits, const Pat
   for (int i = 0; i < n; ++i) {
     if (auto e = check_waypoint(g, request.waypoints[static_cast<std::size_t>(i)],
                                 "waypoint " + std::to_string(i))) {
-      return fail(e->field, e->message);
+      return fail(e->field, "waypoint " + std::to_string(i + 1) + ": " + e->message);
     }
   }
   // The points the path passes: the start (move_to_start) or the program from `from`.
@@ -173,7 +182,7 @@ PlanResult plan_path(const kin::Geometry& g, const PathLimits& limits, const Pat
     points.back().blend_m = 0;  // the path ends at rest
   }
   if (points.size() < 2) {
-    return fail("from", "waypoint " + std::to_string(request.from) +
+    return fail("from", "waypoint " + std::to_string(request.from + 1) +
                             " is the last one: nothing to play from there");
   }
   if (points.size() - 1 > static_cast<std::size_t>(kMaxPathSegments)) {
@@ -207,9 +216,10 @@ PlanResult plan_path(const kin::Geometry& g, const PathLimits& limits, const Pat
     const double shorter = std::min(moves[i - 1].length_m, moves[i].length_m);
     if (blend > 0.5 * shorter) {
       return fail("waypoint " + std::to_string(indices[i]),
-                  format("blend radius %.4f m exceeds half the shorter adjacent segment "
-                         "(%.4f m): at most %.4f m",
-                         blend, shorter, 0.5 * shorter));
+                  "waypoint " + std::to_string(indices[i] + 1) + ": " +
+                      format("blend radius %.4f m exceeds half the shorter adjacent segment "
+                             "(%.4f m): at most %.4f m",
+                             blend, shorter, 0.5 * shorter));
     }
   }
 
@@ -233,7 +243,7 @@ PlanResult plan_path(const kin::Geometry& g, const PathLimits& limits, const Pat
       const PathPoint pt = evaluate(*path, tau);
       const std::size_t k = active_move(*path, tau);
       const std::string where = [&] {
-        return segment_name(request, moves[k]) +
+        return segment_words(request, moves[k]) +
                format(" at %.0f %% of its time",
                       100.0 * std::clamp((tau - path->segments[k].t_start_s) /
                                              path->segments[k].duration_s,
