@@ -22,8 +22,10 @@ add_library(krhr_store STATIC
   field_groups.cpp
   migrations.cpp
   min_max_decimator.cpp
+  param_store.cpp
   program_store.cpp
   sample_columns.cpp
+  sample_overview.cpp
   sample_queries.cpp
   session_queries.cpp
   session_report.cpp

@@ -3,12 +3,14 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <chrono>
 #include <string>
 
 #include "server/store/sample_columns.hpp"
 #include "server/store/store_connection.hpp"
 #include "server/store/store_error.hpp"
 #include "server/store/transaction.hpp"
+#include "server/store/utc_time.hpp"
 
 namespace krhr::store {
 
@@ -43,13 +45,24 @@ BatchWriter::BatchWriter(const std::filesystem::path& file, std::int64_t session
       insert_box_sample_(db_, sample_insert_sql("black_box_samples", "black_box_id")),
       update_session_(db_,
                       "UPDATE sessions SET sample_count = sample_count + ?,"
-                      " last_t = MAX(COALESCE(last_t, ?), ?) WHERE id = ?") {
+                      " last_t = MAX(COALESCE(last_t, ?), ?) WHERE id = ?"),
+      upsert_live_param_(db_,
+                         "INSERT INTO live_params (name, value, session_id, t, role, updated_at)"
+                         " VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT (name) DO UPDATE SET"
+                         " value = excluded.value, session_id = excluded.session_id,"
+                         " t = excluded.t, role = excluded.role, updated_at = excluded.updated_at"),
+      upsert_overview_(db_,
+                       "INSERT OR REPLACE INTO sample_overview (session_id, bucket, t_first,"
+                       " t_last, rows, mode_first, mode_last, extremes)"
+                       " VALUES (?, ?, ?, ?, ?, ?, ?, ?)") {
   frame_bytes_ = static_cast<std::uint64_t>(db_.query_int("PRAGMA page_size")) + 24;
   sqlite3_wal_hook(db_.handle(), &BatchWriter::on_wal_commit, this);
   insert_sample_.bind(1, session_id_);
   insert_event_.bind(1, session_id_);
   insert_param_.bind(1, session_id_);
   insert_box_.bind(1, session_id_);
+  upsert_live_param_.bind(3, session_id_);
+  upsert_overview_.bind(1, session_id_);
 }
 
 int BatchWriter::on_wal_commit(void* self, sqlite3*, const char*, int frames) {
@@ -83,6 +96,8 @@ void BatchWriter::write(const Batch& batch) {
         .bind(10, e.new_value)
         .run();
   }
+  const std::string now =
+      batch.param_changes.empty() ? std::string() : utc_iso8601(std::chrono::system_clock::now());
   for (const ParamChange& c : batch.param_changes) {
     insert_param_.bind(2, c.t_s)
         .bind(3, c.name)
@@ -91,7 +106,26 @@ void BatchWriter::write(const Batch& batch) {
         .bind(6, c.unit)
         .bind_static(7, to_string(c.role))
         .run();
+    upsert_live_param_.bind(1, c.name)
+        .bind(2, c.new_value)
+        .bind(4, c.t_s)
+        .bind_static(5, to_string(c.role))
+        .bind(6, now)
+        .run();
   }
+  const auto write_bucket = [this](const OverviewBucket& b) {
+    upsert_overview_.bind(2, b.bucket)
+        .bind(3, b.t_first)
+        .bind(4, b.t_last)
+        .bind(5, b.rows)
+        .bind(6, b.mode_first)
+        .bind(7, b.mode_last)
+        .bind_blob(8, b.encode_extremes())
+        .run();
+  };
+  for (const OverviewBucket& b : batch.overview)
+    write_bucket(b);
+  if (batch.overview_open) write_bucket(*batch.overview_open);
   for (const BlackBox& box : batch.black_boxes) {
     insert_box_.bind(2, box.t_fault_s)
         .bind(3, static_cast<std::int64_t>(box.fault_code))

@@ -2,12 +2,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "control/rt/event.hpp"
 #include "control/rt/sample.hpp"
 #include "server/store/database.hpp"
 #include "server/store/role.hpp"
+#include "server/store/sample_overview.hpp"
 #include "server/store/statement.hpp"
 #include "server/store/writer_items.hpp"
 
@@ -24,20 +26,27 @@ struct Batch {
   std::vector<PendingEvent> events;
   std::vector<ParamChange> param_changes;
   std::vector<BlackBox> black_boxes;
+  std::vector<OverviewBucket> overview;         // buckets the samples completed
+  std::optional<OverviewBucket> overview_open;  // the bucket the newest sample is in (so far)
 
   [[nodiscard]] bool empty() const noexcept {
-    return samples.empty() && events.empty() && param_changes.empty() && black_boxes.empty();
+    return samples.empty() && events.empty() && param_changes.empty() && black_boxes.empty() &&
+           overview.empty();
   }
   void clear() noexcept {
     samples.clear();
     events.clear();
     param_changes.clear();
     black_boxes.clear();
+    overview.clear();
+    overview_open.reset();
   }
 };
 
 // Writes batches of one session on its own connection, each in one transaction with prepared
 // statements, and checkpoints the WAL (automatic checkpoints are off on every store connection).
+// A parameter change also becomes the parameter's value in `live_params`, and the samples'
+// overview buckets are written (the open one replaced) with them.
 class BatchWriter {
  public:
   // The session must exist (NotFoundError) and be running (ConflictError).
@@ -69,6 +78,8 @@ class BatchWriter {
   Statement insert_box_;
   Statement insert_box_sample_;
   Statement update_session_;
+  Statement upsert_live_param_;
+  Statement upsert_overview_;
 };
 
 }  // namespace krhr::store

@@ -67,6 +67,40 @@ std::vector<const FieldGroup*> resolve_field_groups(std::span<const std::string>
   return groups;
 }
 
+std::vector<const FieldColumn*> resolve_columns(std::span<const std::string> names) {
+  std::vector<const FieldColumn*> columns;
+  const auto add = [&](const FieldColumn* c) {
+    if (std::find(columns.begin(), columns.end(), c) == columns.end()) columns.push_back(c);
+  };
+  if (names.empty()) {
+    for (const FieldGroup& g : kGroups)
+      for (const FieldColumn& c : g.columns)
+        add(&c);
+    return columns;
+  }
+  for (const std::string& name : names) {
+    const auto* group = std::find_if(std::begin(kGroups), std::end(kGroups),
+                                     [&](const FieldGroup& g) { return g.name == name; });
+    if (group != std::end(kGroups)) {
+      for (const FieldColumn& c : group->columns)
+        add(&c);
+      continue;
+    }
+    const FieldColumn* column = nullptr;
+    for (const FieldGroup& g : kGroups) {
+      for (const FieldColumn& c : g.columns) {
+        if (c.name == name) column = &c;
+      }
+    }
+    if (column == nullptr) {
+      throw BadRequestError("unknown field '" + name + "'; allowed: the groups " + allowed_names() +
+                            ", or one of their columns (e.g. theta_4, leg2_I3)");
+    }
+    add(column);
+  }
+  return columns;
+}
+
 std::string column_label(const FieldColumn& column) {
   std::string label(column.name);
   if (!column.unit.empty()) label.append(" [").append(column.unit).append("]");

@@ -32,6 +32,11 @@ inline constexpr FieldColumn kTimeColumn{"t", "s"};
 [[nodiscard]] std::vector<const FieldGroup*> resolve_field_groups(
     std::span<const std::string> names);
 
+// The columns named, each name a group (all its columns) or a single column of a group
+// ("theta_4"), in the order given, duplicates dropped; no names = every column of every group.
+// An unknown name is a BadRequestError naming it and listing the allowed ones.
+[[nodiscard]] std::vector<const FieldColumn*> resolve_columns(std::span<const std::string> names);
+
 // "p_x [m]"; a text column is just its name.
 [[nodiscard]] std::string column_label(const FieldColumn& column);
 

@@ -21,7 +21,7 @@ std::size_t MinMaxDecimator::bucket_of(double t) const noexcept {
   return b >= static_cast<double>(buckets_ - 1) ? buckets_ - 1 : static_cast<std::size_t>(b);
 }
 
-void MinMaxDecimator::add(double t, std::span<const double> values, std::string_view mode) {
+void MinMaxDecimator::enter(double t, std::string_view mode) {
   const std::size_t bucket = bucket_of(t);
   if (rows_ > 0 && bucket != bucket_) flush();
   if (rows_ == 0) {
@@ -32,6 +32,32 @@ void MinMaxDecimator::add(double t, std::span<const double> values, std::string_
     for (Extremes& e : extremes_)
       e = {kNaN, kNaN, 0, 0};
   }
+}
+
+void MinMaxDecimator::add_summary(double t_first, double t_last, std::size_t rows,
+                                  std::span<const double> min, std::span<const double> max,
+                                  std::span<const std::uint8_t> min_first,
+                                  std::string_view mode_first, std::string_view mode_last) {
+  if (rows == 0) return;
+  enter(t_first, mode_first);
+  last_t_ = t_last;
+  last_mode_ = mode_last;
+  for (std::size_t c = 0; c < extremes_.size(); ++c) {
+    Extremes& e = extremes_[c];
+    // Within the summary the minimum is row 0 or 1 and the maximum the other: their order
+    // against rows before and after it is what matters.
+    const std::size_t min_at = rows_ + (min_first[c] != 0 || rows == 1 ? 0 : 1);
+    const std::size_t max_at = rows_ + (min_first[c] != 0 && rows > 1 ? 1 : 0);
+    if (!std::isnan(min[c]) && (std::isnan(e.min) || min[c] < e.min))
+      e.min = min[c], e.min_at = min_at;
+    if (!std::isnan(max[c]) && (std::isnan(e.max) || max[c] > e.max))
+      e.max = max[c], e.max_at = max_at;
+  }
+  rows_ += rows;
+}
+
+void MinMaxDecimator::add(double t, std::span<const double> values, std::string_view mode) {
+  enter(t, mode);
   last_t_ = t;
   last_mode_ = mode;
   for (std::size_t c = 0; c < extremes_.size(); ++c) {

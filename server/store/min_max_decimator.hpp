@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -24,6 +25,11 @@ class MinMaxDecimator {
                   SampleSeries& out);
 
   void add(double t, std::span<const double> values, std::string_view mode);
+  // Adds `rows` rows known only by their extremes (an overview bucket): per column its minimum,
+  // its maximum and whether the minimum came first (non-zero). Lands in the bucket of t_first.
+  void add_summary(double t_first, double t_last, std::size_t rows, std::span<const double> min,
+                   std::span<const double> max, std::span<const std::uint8_t> min_first,
+                   std::string_view mode_first, std::string_view mode_last);
   // Emits the last bucket; call once after the last add().
   void finish();
 
@@ -33,6 +39,8 @@ class MinMaxDecimator {
     std::size_t min_at, max_at;  // row number within the bucket
   };
   std::size_t bucket_of(double t) const noexcept;
+  // Starts the output bucket of `t` (flushing the previous one if it is another).
+  void enter(double t, std::string_view mode);
   void flush();
 
   double t_first_;

@@ -1,10 +1,18 @@
+#include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
+#include <optional>
 #include <ostream>
 #include <string>
 
+#include <sqlite3.h>
+
 #include "server/store/field_groups.hpp"
 #include "server/store/min_max_decimator.hpp"
+#include "server/store/sample_overview.hpp"
 #include "server/store/session_store.hpp"
 #include "server/store/statement.hpp"
 #include "server/store/store_error.hpp"
@@ -29,14 +37,9 @@ void check_range(double from_t, double to_t) {
   }
 }
 
-// The columns selected, in the order the field groups were named.
+// The columns selected, in the order the groups and columns were named.
 std::vector<const FieldColumn*> selected_columns(std::span<const std::string> fields) {
-  std::vector<const FieldColumn*> columns;
-  for (const FieldGroup* group : resolve_field_groups(fields)) {
-    for (const FieldColumn& c : group->columns)
-      columns.push_back(&c);
-  }
-  return columns;
+  return resolve_columns(fields);
 }
 
 bool is_text(const FieldColumn* column) {
@@ -59,20 +62,145 @@ void append_csv_header(const std::vector<const FieldColumn*>& columns, std::stri
   out.append("\n");
 }
 
-// One CSV line of the row `rows` stands on: t in column `first`, then `columns`.
+// One CSV line of the row `rows` stands on: t in column `first`, then `columns`. Numbers are
+// the shortest text that reads back as the same double (std::to_chars), which is also several
+// times faster than printf's %.17g.
 void append_csv_row(const Statement& rows, int first,
                     const std::vector<const FieldColumn*>& columns, std::string& out) {
   char number[32];
   for (int c = 0; c <= static_cast<int>(columns.size()); ++c) {
     if (c > 0) out.push_back(',');
     if (c > 0 && is_text(columns[static_cast<std::size_t>(c) - 1])) {
-      out.append(rows.column_text(first + c));
+      out.append(rows.column_text_view(first + c));
     } else if (!rows.column_is_null(first + c)) {  // a NaN logged as NULL stays an empty field
-      const int n = std::snprintf(number, sizeof number, "%.17g", rows.column_double(first + c));
-      out.append(number, static_cast<std::size_t>(n));
+      const auto r = std::to_chars(number, number + sizeof number, rows.column_double(first + c));
+      out.append(number, static_cast<std::size_t>(r.ptr - number));
     }
   }
   out.push_back('\n');
+}
+
+// Rows of one session in a range, read whole: t, the numeric columns, the mode.
+struct RawRows {
+  std::vector<double> t;
+  std::vector<std::vector<double>> values;  // per row
+  std::vector<std::string> mode;
+};
+
+RawRows read_rows(Database& db, const std::vector<const FieldColumn*>& columns, std::int64_t id,
+                  double from_t, double to_t) {
+  RawRows out;
+  if (!(from_t <= to_t)) return out;
+  Statement rows = range_query(db, columns);
+  rows.bind(1, id).bind(2, from_t).bind(3, to_t);
+  while (rows.step()) {
+    out.t.push_back(rows.column_double(0));
+    std::vector<double>& v = out.values.emplace_back();
+    std::string mode;
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      if (is_text(columns[c])) {
+        mode = rows.column_text(static_cast<int>(c) + 1);
+      } else {
+        v.push_back(rows.column_double(static_cast<int>(c) + 1));
+      }
+    }
+    out.mode.push_back(std::move(mode));
+  }
+  return out;
+}
+
+// A read transaction (RAII): the statements inside see one snapshot of the database, so rows
+// and buckets that the writer commits meanwhile are not counted twice or missed.
+class ReadSnapshot {
+ public:
+  explicit ReadSnapshot(Database& db) : db_(db) { db_.exec("BEGIN DEFERRED"); }
+  ~ReadSnapshot() {
+    if (sqlite3_get_autocommit(db_.handle()) == 0) {
+      sqlite3_exec(db_.handle(), "COMMIT", nullptr, nullptr, nullptr);
+    }
+  }
+  ReadSnapshot(const ReadSnapshot&) = delete;
+  ReadSnapshot& operator=(const ReadSnapshot&) = delete;
+
+ private:
+  Database& db_;
+};
+
+std::int64_t bucket_bound(double t, bool upper) {
+  constexpr double kLimit = 4e18;  // beyond: the whole session
+  if (!(t > -kLimit)) return -static_cast<std::int64_t>(kLimit);
+  if (!(t < kLimit)) return static_cast<std::int64_t>(kLimit);
+  const double b = t / kOverviewBucket_s;
+  return static_cast<std::int64_t>(upper ? std::floor(b) : std::ceil(b)) + (upper ? 0 : -1);
+}
+
+// The decimated series from the `sample_overview` buckets lying wholly in [from_t, to_t] and
+// the rows of the range outside them, read one by one (the edges, and the newest rows of a
+// running session). Nothing when the range holds fewer buckets than the result has points to
+// fill (the rows are then read one by one): the result is the same as decimating every row,
+// except that a bucket lands whole in the output bucket of its first row.
+std::optional<SampleSeries> overview_samples(Database& db,
+                                             const std::vector<const FieldColumn*>& columns,
+                                             SampleSeries series, bool with_mode, std::int64_t id,
+                                             double from_t, double to_t, std::size_t max_points) {
+  const ReadSnapshot snapshot(db);
+  Statement count(db,
+                  "SELECT COUNT(*), MIN(t_first), MAX(t_last), SUM(rows) FROM sample_overview"
+                  " WHERE session_id = ? AND bucket BETWEEN ? AND ? AND t_first >= ?"
+                  " AND t_last <= ?");
+  const std::int64_t b_lo = bucket_bound(from_t, false);
+  const std::int64_t b_hi = bucket_bound(to_t, true);
+  count.bind(1, id).bind(2, b_lo).bind(3, b_hi).bind(4, from_t).bind(5, to_t).step();
+  const auto buckets = static_cast<std::size_t>(count.column_int64(0));
+  if (buckets == 0 || buckets < max_points / 2) return std::nullopt;
+  const double first_t = count.column_double(1);
+  const double last_t = count.column_double(2);
+  const auto covered = static_cast<std::size_t>(count.column_int64(3));
+
+  const double inf = std::numeric_limits<double>::infinity();
+  const RawRows before = read_rows(db, columns, id, from_t, std::nextafter(first_t, -inf));
+  const RawRows after = read_rows(db, columns, id, std::nextafter(last_t, inf), to_t);
+  series.source_rows = before.t.size() + covered + after.t.size();
+  series.decimated = series.source_rows > max_points;
+  const double t0 = before.t.empty() ? first_t : before.t.front();
+  const double t1 = after.t.empty() ? last_t : after.t.back();
+  MinMaxDecimator decimator(t0, t1, max_points / 2, with_mode, series);
+  const auto add_rows = [&](const RawRows& r) {
+    for (std::size_t i = 0; i < r.t.size(); ++i)
+      decimator.add(r.t[i], r.values[i], r.mode[i]);
+  };
+  add_rows(before);
+
+  std::vector<std::size_t> index;  // of each numeric column in kValueColumns
+  for (const FieldColumn* c : columns) {
+    if (is_text(c)) continue;
+    const auto* at = std::find(kValueColumns.begin(), kValueColumns.end(), c->name);
+    index.push_back(static_cast<std::size_t>(at - kValueColumns.begin()));
+  }
+  std::vector<double> min(index.size()), max(index.size());
+  std::vector<std::uint8_t> min_first(index.size());
+  Statement rows(db,
+                 "SELECT t_first, t_last, rows, mode_first, mode_last, extremes FROM"
+                 " sample_overview WHERE session_id = ? AND bucket BETWEEN ? AND ? AND"
+                 " t_first >= ? AND t_last <= ? ORDER BY bucket");
+  rows.bind(1, id).bind(2, b_lo).bind(3, b_hi).bind(4, from_t).bind(5, to_t);
+  OverviewBucket bucket;
+  while (rows.step()) {
+    if (!bucket.decode_extremes(rows.column_blob(5))) {
+      throw StoreError("session " + std::to_string(id) + ": an overview bucket is damaged");
+    }
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      min[k] = bucket.min[index[k]];
+      max[k] = bucket.max[index[k]];
+      min_first[k] = bucket.min_first[index[k]] ? 1 : 0;
+    }
+    decimator.add_summary(rows.column_double(0), rows.column_double(1),
+                          static_cast<std::size_t>(rows.column_int64(2)), min, max, min_first,
+                          rows.column_text_view(3), rows.column_text_view(4));
+  }
+  add_rows(after);
+  decimator.finish();
+  return series;
 }
 }  // namespace
 
@@ -92,6 +220,12 @@ SampleSeries SessionStore::samples(std::int64_t id, double from_t, double to_t,
       with_mode = true;
     } else {
       series.columns.push_back({std::string(c->name), std::string(c->unit), {}});
+    }
+  }
+  if (max_points >= 2) {
+    if (auto fast =
+            overview_samples(db_, columns, series, with_mode, id, from_t, to_t, max_points)) {
+      return std::move(*fast);
     }
   }
 
@@ -139,6 +273,14 @@ SampleSeries SessionStore::samples(std::int64_t id, double from_t, double to_t,
   return series;
 }
 
+std::size_t SessionStore::count_samples(std::int64_t id, double from_t, double to_t) {
+  check_range(from_t, to_t);
+  require_session(id);
+  Statement count(db_, "SELECT COUNT(*) FROM samples WHERE session_id = ? AND t >= ? AND t <= ?");
+  count.bind(1, id).bind(2, from_t).bind(3, to_t).step();
+  return static_cast<std::size_t>(count.column_int64(0));
+}
+
 void SessionStore::export_csv(std::int64_t id, double from_t, double to_t,
                               std::span<const std::string> fields,
                               const std::function<void(std::string_view line)>& line) {
@@ -172,7 +314,9 @@ bool SessionStore::export_csv_chunk(std::int64_t id, double from_t, double to_t,
     return true;  // the header alone first: errors above come before any byte is sent
   }
   // Short queries from the cursor on, so that no read transaction stays open between chunks.
-  constexpr int kRowsPerQuery = 512;
+  // A query ends when the piece is full (its statement is reset, so no read transaction stays
+  // open between pieces) or after kRowsPerQuery rows.
+  constexpr int kRowsPerQuery = 4096;
   std::string sql = "SELECT rowid, t";
   for (const FieldColumn* c : columns)
     sql.append(", ").append(c->name);
@@ -180,23 +324,33 @@ bool SessionStore::export_csv_chunk(std::int64_t id, double from_t, double to_t,
   const std::string first_sql = sql + " ORDER BY t, rowid LIMIT ?";
   const std::string next_sql = sql + " AND (t, rowid) > (?, ?) ORDER BY t, rowid LIMIT ?";
   const std::size_t start = out.size();
+  std::optional<Statement> next;
   while (out.size() - start < max_bytes) {
-    Statement rows(db_, cursor.has_position ? next_sql : first_sql);
-    rows.bind(1, id).bind(2, from_t).bind(3, to_t);
+    std::optional<Statement> first;
+    Statement* query = nullptr;
     if (cursor.has_position) {
-      rows.bind(4, cursor.last_t).bind(5, cursor.last_rowid).bind(6, kRowsPerQuery);
+      if (!next) next.emplace(db_, next_sql);
+      query = &*next;
+      query->reset();
+      query->bind(4, cursor.last_t).bind(5, cursor.last_rowid).bind(6, kRowsPerQuery);
     } else {
-      rows.bind(4, kRowsPerQuery);
+      query = &first.emplace(db_, first_sql);
+      query->bind(4, kRowsPerQuery);
     }
+    Statement& rows = *query;
+    rows.bind(1, id).bind(2, from_t).bind(3, to_t);
     int n = 0;
-    while (rows.step()) {
+    bool full = false;
+    while (!full && rows.step()) {
       ++n;
       cursor.last_rowid = rows.column_int64(0);
       cursor.last_t = rows.column_double(1);
       cursor.has_position = true;
       append_csv_row(rows, 1, columns, out);
+      full = out.size() - start >= max_bytes;
     }
-    if (n < kRowsPerQuery) {
+    rows.reset();
+    if (!full && n < kRowsPerQuery) {
       cursor.finished = true;
       return false;
     }

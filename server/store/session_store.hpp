@@ -82,8 +82,11 @@ class SessionStore {
   // are more (0 = no limit; otherwise >= 2). See MinMaxDecimator.
   [[nodiscard]] SampleSeries samples(std::int64_t id, double from_t, double to_t,
                                      std::span<const std::string> fields, std::size_t max_points);
+  // How many samples the session has with from_t <= t <= to_t.
+  [[nodiscard]] std::size_t count_samples(std::int64_t id, double from_t, double to_t);
   // The same selection at full stored rate as CSV, one line (with '\n') per call of `line`:
-  // a header with units ("t [s]", "p_x [m]", ...), then rows with numbers as %.17g.
+  // a header with units ("t [s]", "p_x [m]", ...), then rows with numbers as the shortest text
+  // that reads back as the same double.
   void export_csv(std::int64_t id, double from_t, double to_t, std::span<const std::string> fields,
                   const std::function<void(std::string_view line)>& line);
   void export_csv(std::int64_t id, double from_t, double to_t, std::span<const std::string> fields,

@@ -29,12 +29,18 @@ const WriterOptions& checked(const WriterOptions& options) {
   return options;
 }
 
-// Who did what the control thread reports. A parameter only changes by a command, and only
-// the operator's commands (WebSocket lease or REST bearer token) reach the controller.
-Role role_of(rt::EventKind kind) {
-  return kind == rt::EventKind::kOperatorAction || kind == rt::EventKind::kParamChange
-             ? Role::kOperator
-             : Role::kSystem;
+// Who did what the control thread reports: the sender of the command that caused it (the
+// control thread stamps it), else the station itself.
+Role role_of(const rt::Event& event) {
+  switch (event.actor) {
+    case rt::Actor::kOperator:
+      return Role::kOperator;
+    case rt::Actor::kViewer:
+      return Role::kViewer;
+    case rt::Actor::kSystem:
+      break;
+  }
+  return Role::kSystem;
 }
 
 PendingEvent data_gap(double t_s, std::string_view ring, std::uint64_t lost) {
@@ -150,17 +156,21 @@ void SessionWriter::collect() {
   for (std::size_t i = 0; i < sample_ring_.capacity() && sample_ring_.pop(sample); ++i) {
     ++received;
     if (std::isfinite(sample.t_s)) last_t_ = sample.t_s;
-    if (filter_.keep(sample.t_s)) batch_.samples.push_back(sample);
+    if (filter_.keep(sample.t_s)) {
+      batch_.samples.push_back(sample);
+      overview_.add(sample, batch_.overview);
+    }
     black_box_window_.add(sample);
   }
+  if (received > 0) batch_.overview_open = overview_.open();
   rt::Event event;
   for (std::size_t i = 0; i < event_ring_.capacity() && event_ring_.pop(event); ++i) {
-    batch_.events.push_back({event, role_of(event.kind)});
+    batch_.events.push_back({event, role_of(event)});
     // A parameter change is also a row of `param_changes` (name, old, new, unit, who).
     if (event.kind == rt::EventKind::kParamChange) {
       batch_.param_changes.push_back({event.t_s, std::string(event.name_view()), event.old_value,
                                       event.new_value, std::string(event.text_view()),
-                                      role_of(event.kind)});
+                                      role_of(event)});
     }
     // Samples are drained before events, so the window already reaches past the fault.
     if (event.kind == rt::EventKind::kFault)

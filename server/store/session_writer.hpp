@@ -98,6 +98,7 @@ class SessionWriter {
   BatchWriter out_;
   LogRateFilter filter_;
   BlackBoxWindow black_box_window_;  // last seconds at full rate, for fault black boxes
+  OverviewBuilder overview_;         // buckets of the stored samples
 
   Batch batch_;        // writer thread only
   double last_t_ = 0;  // time of the newest sample seen

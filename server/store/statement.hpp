@@ -39,6 +39,8 @@ class Statement {
   Statement& bind(int index, const std::optional<std::string>& value);
   // For text that outlives the statement's use (string literals, to_string() of enums).
   Statement& bind_static(int index, std::string_view value);
+  // Bytes, copied by SQLite.
+  Statement& bind_blob(int index, std::string_view bytes);
 
   // Advances to the next row: true if there is one, false when done.
   bool step();
@@ -54,6 +56,9 @@ class Statement {
   [[nodiscard]] std::int64_t column_int64(int column) const noexcept;
   [[nodiscard]] std::string column_text(int column) const;
   [[nodiscard]] std::optional<std::string> column_optional_text(int column) const;
+  // Valid until the next step(), reset() or column call on this column.
+  [[nodiscard]] std::string_view column_text_view(int column) const noexcept;
+  [[nodiscard]] std::string_view column_blob(int column) const noexcept;
   [[nodiscard]] std::string_view column_name(int column) const noexcept;
   [[nodiscard]] int column_count() const noexcept;
 
