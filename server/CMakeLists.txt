@@ -9,6 +9,8 @@ add_library(krhr_server STATIC
   api/messages.cpp
   api/metrics.cpp
   api/operator_lease.cpp
+  api/param_restore.cpp
+  api/param_set_routes.cpp
   api/rest_api.cpp
   api/router.cpp
   api/session_routes.cpp

@@ -42,6 +42,8 @@ class ApiBackend {
   virtual ~ApiBackend() = default;
   [[nodiscard]] virtual rt::StateSnapshot latest_state() const = 0;
   [[nodiscard]] virtual controller::ParamSet params() const = 0;
+  // The values the station was configured with (what a reset returns to).
+  [[nodiscard]] virtual controller::ParamSet param_defaults() const = 0;
   [[nodiscard]] virtual ServerCounters counters() const = 0;
   [[nodiscard]] virtual nlohmann::json clients_json() const = 0;
   [[nodiscard]] virtual bool simulated() const = 0;
@@ -49,6 +51,9 @@ class ApiBackend {
   [[nodiscard]] virtual bool operator_token(std::string_view bearer) const = 0;
   // Sends a command to the control thread; `done` runs once, on an io thread.
   virtual void submit(controller::Command command, CommandDone done) = 0;
+  // Several parameters at once: the control thread checks the whole resulting set and applies
+  // every value of `update` or none (CommandKind::kSetParams). `done` as for submit().
+  virtual void submit_params(controller::ParamUpdate update, rt::Actor actor, CommandDone done) = 0;
 };
 
 }  // namespace krhr::server

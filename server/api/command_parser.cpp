@@ -14,13 +14,13 @@ namespace {
 using controller::CommandKind;
 using nlohmann::json;
 
-constexpr std::array<std::string_view, 23> kNames{
+constexpr std::array<std::string_view, 24> kNames{
     "set_mode",      "reset_fault",     "estop",           "set_param",
     "gripper",       "sim_hand",        "take_control",    "jog",
     "heartbeat",     "record_waypoint", "update_waypoint", "delete_waypoint",
     "move_waypoint", "new_program",     "save_program",    "load_program",
     "play",          "pause",           "resume",          "stop",
-    "step",          "set_speed",       "move_to_start"};
+    "step",          "set_speed",       "move_to_start",   "undo"};
 
 // Bounds of what a client may ask for; the controller clamps jog to its live limits.
 constexpr double kMaxJogSpeed_m_s = 1.0;
@@ -173,7 +173,7 @@ ParseOutcome failure(const Checker& c, bool malformed = false) {
 }
 
 bool is_motion_or_teach(std::string_view name) {
-  static constexpr std::array<std::string_view, 16> kNamesHere{"jog",
+  static constexpr std::array<std::string_view, 17> kNamesHere{"jog",
                                                                "heartbeat",
                                                                "record_waypoint",
                                                                "update_waypoint",
@@ -188,7 +188,8 @@ bool is_motion_or_teach(std::string_view name) {
                                                                "stop",
                                                                "step",
                                                                "set_speed",
-                                                               "move_to_start"};
+                                                               "move_to_start",
+                                                               "undo"};
   for (const auto n : kNamesHere) {
     if (n == name) return true;
   }
@@ -322,7 +323,7 @@ bool parse_motion_or_teach(Checker& k, const std::string& name, const json& args
   if (name == "move_to_start") {
     return k.only_keys(args, {"index"}) && optional_index("index", t.index);
   }
-  return k.only_keys(args, {});  // new_program, step
+  return k.only_keys(args, {});  // new_program, step, undo
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 
 #include "control/controller/trajectory/path_runner.hpp"
 
+#include <array>
+#include <cmath>
+
 #include "control/canopen/cia402_state.hpp"
 #include "control/controller/fault_code.hpp"
 #include "control/controller/mode.hpp"
@@ -25,9 +28,10 @@ json array_of(const std::array<double, N>& a) {
 
 }  // namespace
 
-json param_json(const controller::ParamInfo& info, double value) {
+json param_json(const controller::ParamInfo& info, double value, double default_value) {
   return {{"name", info.name},
           {"value", value},
+          {"default", default_value},
           {"min", info.min},
           {"max", info.max},
           {"unit", info.unit},
@@ -35,22 +39,33 @@ json param_json(const controller::ParamInfo& info, double value) {
           {"safety", info.safety_relevant}};
 }
 
-json params_json(const controller::ParamSet& values) {
+json params_json(const controller::ParamSet& values, const controller::ParamSet& defaults) {
   json out = json::array();
   for (const controller::ParamInfo& info : controller::param_table()) {
-    out.push_back(param_json(info, values[info.id]));
+    out.push_back(param_json(info, values[info.id], defaults[info.id]));
   }
   return out;
 }
 
 std::string encode_hello(std::string_view role, const json& robot,
-                         const controller::ParamSet& params, bool simulated) {
+                         const controller::ParamSet& params, const controller::ParamSet& defaults,
+                         bool simulated, const json& sim) {
   json modes = json::array();
   for (const controller::Mode m : controller::kAllModes)
     modes.push_back(controller::to_string(m));
-  const json hello = {{"type", "hello"},        {"protocol", kProtocolVersion},  {"role", role},
-                      {"robot", robot},         {"params", params_json(params)}, {"modes", modes},
-                      {"simulated", simulated}, {"version", KRHR_VERSION}};
+  const json hello = {{"type", "hello"},
+                      {"protocol", kProtocolVersion},
+                      {"role", role},
+                      {"robot", robot},
+                      {"params", params_json(params, defaults)},
+                      {"modes", modes},
+                      {"simulated", simulated},
+                      {"version", KRHR_VERSION}};
+  if (simulated && !sim.is_null()) {
+    json with_sim = hello;
+    with_sim["sim"] = sim;
+    return with_sim.dump();
+  }
   return hello.dump();
 }
 
@@ -76,8 +91,28 @@ json drives_json(const rt::StateSnapshot& s) {
 }
 
 json fault_json(const rt::StateSnapshot& s) {
-  return {{"code", s.fault_code},
-          {"text", controller::to_string(static_cast<controller::FaultCode>(s.fault_code))}};
+  const auto code = static_cast<controller::FaultCode>(s.fault_code);
+  json out = {{"code", s.fault_code}, {"text", controller::to_string(code)}};
+  const controller::FaultDetail& d = s.fault_detail;
+  if (!d.known()) return out;
+  std::array<char, 160> words{};
+  if (controller::describe_fault(code, d, words) > 0) out["detail"] = words.data();
+  out["subject"] = d.subject_view();
+  if (std::isfinite(d.value)) out["value"] = d.value;
+  if (std::isfinite(d.limit)) out["limit"] = d.limit;
+  return out;
+}
+
+std::string_view to_string(rt::Actor actor) noexcept {
+  switch (actor) {
+    case rt::Actor::kOperator:
+      return "operator";
+    case rt::Actor::kViewer:
+      return "viewer";
+    case rt::Actor::kSystem:
+      return "system";
+  }
+  return "system";
 }
 
 json playback_json(const rt::StateSnapshot& s) {
@@ -139,6 +174,11 @@ std::string encode_state_open(const rt::StateSnapshot& s) {
       {"playback", playback_json(s)},
   };
   if (s.mode == controller::Mode::kFault) state["fault"] = fault_json(s);
+  if (s.simulated) {
+    state["sim_hand"] = {{"active", s.hand_active},
+                         {"force", vec3(s.hand_force_N)},
+                         {"torque", vec3(s.hand_torque_Nm)}};
+  }
   std::string text = state.dump();
   text.pop_back();  // the closing brace comes with the per-client suffix
   return text;
@@ -151,10 +191,14 @@ std::string state_suffix(std::uint64_t dropped) {
 std::string encode_event(const rt::Event& e) {
   json event = {{"type", "event"},       {"kind", rt::to_string(e.kind)}, {"t", e.t_s},
                 {"name", e.name_view()}, {"text", e.text_view()},         {"code", e.code},
-                {"detail", e.detail}};
+                {"detail", e.detail},    {"by", to_string(e.actor)}};
   if (e.kind == rt::EventKind::kParamChange) {
     event["old"] = e.old_value;
     event["new"] = e.new_value;
+  }
+  if (e.kind == rt::EventKind::kFault) {
+    if (std::isfinite(e.new_value)) event["value"] = e.new_value;
+    if (std::isfinite(e.old_value)) event["limit"] = e.old_value;
   }
   // Invalid UTF-8 in a drive's text must not throw: replace it.
   return event.dump(-1, ' ', false, json::error_handler_t::replace);

@@ -16,18 +16,28 @@ namespace krhr::server {
 // in `hello`; bump it on any incompatible change.
 inline constexpr int kProtocolVersion = 1;
 
-// [{name, value, min, max, unit, description, safety}...] in ParamId order (hello, /api/params).
-[[nodiscard]] nlohmann::json params_json(const controller::ParamSet& values);
-[[nodiscard]] nlohmann::json param_json(const controller::ParamInfo& info, double value);
+// [{name, value, default, min, max, unit, description, safety}...] in ParamId order (hello,
+// /api/params). `default` is the value the station was configured with (the configuration
+// file's controller.params, else the built-in default): what a reset returns to.
+[[nodiscard]] nlohmann::json params_json(const controller::ParamSet& values,
+                                         const controller::ParamSet& defaults);
+[[nodiscard]] nlohmann::json param_json(const controller::ParamInfo& info, double value,
+                                        double default_value);
 
+// `sim`: what a client needs to know of the simulation ({"hand_max_force_N",
+// "hand_max_torque_Nm"}), null for real drives.
 [[nodiscard]] std::string encode_hello(std::string_view role, const nlohmann::json& robot,
-                                       const controller::ParamSet& params, bool simulated);
+                                       const controller::ParamSet& params,
+                                       const controller::ParamSet& defaults, bool simulated,
+                                       const nlohmann::json& sim = nullptr);
 
 // Parts of the state shared with /api/status.
 [[nodiscard]] nlohmann::json pose_json(const rt::StateSnapshot& s);
 [[nodiscard]] nlohmann::json timing_json(const rt::TimingSnapshot& t);
 [[nodiscard]] nlohmann::json drives_json(const rt::StateSnapshot& s);
-[[nodiscard]] nlohmann::json fault_json(const rt::StateSnapshot& s);  // {code, text}
+// {code, text, detail?, subject?, value?, limit?}: `detail` says in words what crossed its
+// limit, `subject` names it (a sample column where there is one).
+[[nodiscard]] nlohmann::json fault_json(const rt::StateSnapshot& s);
 [[nodiscard]] nlohmann::json bus_load_json(const rt::StateSnapshot& s);
 // {legs: [3 x {O, E, F, G, r}], platform_joints: [3 x [3]]}: every point needed to draw the robot.
 [[nodiscard]] nlohmann::json bodies_json(const rt::StateSnapshot& s);
@@ -41,7 +51,10 @@ inline constexpr int kProtocolVersion = 1;
 [[nodiscard]] std::string encode_state_open(const rt::StateSnapshot& s);
 [[nodiscard]] std::string state_suffix(std::uint64_t dropped);
 
+// Every event carries `by` (operator, viewer, system: who caused it); faults also `value` and
+// `limit` when known, parameter changes `old` and `new`.
 [[nodiscard]] std::string encode_event(const rt::Event& e);
+[[nodiscard]] std::string_view to_string(rt::Actor actor) noexcept;
 // The operator lease moved: `role` is what the receiving client is now.
 [[nodiscard]] std::string encode_lease_event(double t_s, std::string_view role,
                                              std::uint64_t holder, std::string_view text);

@@ -73,6 +73,7 @@ void put_param(ApiBackend& backend, const HttpRequest& req, const PathParams& pa
   }
   controller::Command c;
   c.kind = controller::CommandKind::kSetParam;
+  c.actor = rt::Actor::kOperator;  // the bearer token is the operator's
   c.param = *id;
   c.value = body["value"].get<double>();
   const double old_value = backend.params()[*id];
@@ -149,7 +150,8 @@ void add_rest_routes(Router& router, ApiBackend& backend) {
              });
   router.add(http::verb::get, "/api/params",
              [&backend](const HttpRequest& req, const PathParams&, Reply reply) {
-               reply(json_response(req, http::status::ok, params_json(backend.params())));
+               reply(json_response(req, http::status::ok,
+                                   params_json(backend.params(), backend.param_defaults())));
              });
   router.add(http::verb::put, "/api/params/{name}",
              [&backend](const HttpRequest& req, const PathParams& params, Reply reply) {

@@ -194,6 +194,24 @@ TimeRange parse_range(const QueryParams& query) {
   return r;
 }
 
+// session-3.csv, session-3_12.0-63.5s.csv, session-3_12.0-end.csv
+std::string csv_file_name(std::int64_t id, const TimeRange& r) {
+  std::string name = "session-" + std::to_string(id);
+  const bool from = std::isfinite(r.from), to = std::isfinite(r.to);
+  if (from || to) {
+    char range[64];
+    std::snprintf(range, sizeof range, "_%.1f-", from ? r.from : 0.0);
+    name += range;
+    if (to) {
+      std::snprintf(range, sizeof range, "%.1fs", r.to);
+      name += range;
+    } else {
+      name += "end";
+    }
+  }
+  return name + ".csv";
+}
+
 std::string field_names() {
   std::string list;
   for (const store::FieldGroup& g : store::field_groups())
@@ -212,14 +230,14 @@ std::vector<std::string> parse_fields(const QueryParams& query) {
     const std::string_view name = rest.substr(0, comma);
     if (name.empty()) {
       throw invalid("fields", "fields is a comma-separated list of " + field_names() +
-                                  " without empty items, not '" + *text + "'");
+                                  " or single columns, without empty items, not '" + *text + "'");
     }
     names.emplace_back(name);
     if (comma == std::string_view::npos) break;
     rest = rest.substr(comma + 1);
   }
   try {
-    (void)store::resolve_field_groups(names);
+    (void)store::resolve_columns(names);
   } catch (const store::BadRequestError& e) {
     throw invalid("fields", e.what());
   }
@@ -227,8 +245,8 @@ std::vector<std::string> parse_fields(const QueryParams& query) {
 }
 
 bool includes_text_fields(const std::vector<std::string>& fields) {
-  for (const store::FieldGroup* g : store::resolve_field_groups(fields)) {
-    if (g->is_text) return true;
+  for (const store::FieldColumn* c : store::resolve_columns(fields)) {
+    if (c->unit.empty()) return true;
   }
   return false;
 }
@@ -607,12 +625,16 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
             // The header first: a bad request or an unknown session is still a JSON error.
             (void)s.export_csv_chunk(state->id, state->range.from, state->range.to, state->fields,
                                      state->cursor, state->header, piece_bytes);
+            const std::size_t rows = s.count_samples(state->id, state->range.from, state->range.to);
             StreamedResponse res;
             res.head = HttpResponse{http::status::ok, head.version()};
             res.head.set(http::field::server, "krhr/" KRHR_VERSION);
             res.head.set(http::field::content_type, "text/csv; charset=utf-8");
             res.head.set(http::field::content_disposition,
-                         "attachment; filename=\"session-" + std::to_string(state->id) + ".csv\"");
+                         "attachment; filename=\"" + csv_file_name(state->id, state->range) + "\"");
+            // For a progress bar: the body has this many lines after the header.
+            res.head.set("X-Row-Count", std::to_string(rows));
+            res.head.set(http::field::access_control_expose_headers, "X-Row-Count");
             res.head.set(http::field::cache_control, "no-store");
             res.head.keep_alive(head.keep_alive());
             res.next = [self, state, piece_bytes](StreamedResponse::Piece piece) {
@@ -762,6 +784,11 @@ SessionApi::SessionApi(SessionApiOptions options)
 
 SessionApi::~SessionApi() {
   impl_->stop();
+}
+
+std::function<bool(SessionApi::StoreJob)> SessionApi::store_runner() const {
+  // Shares ownership like the routes: safe to call after the SessionApi is gone (false).
+  return [impl = impl_](StoreJob job) { return impl->post(std::move(job)); };
 }
 
 void SessionApi::add_routes(Router& router) {

@@ -12,6 +12,10 @@
 
 #include "server/api/router.hpp"
 
+namespace krhr::store {
+class SessionStore;
+}
+
 namespace krhr::server {
 
 struct SessionApiOptions {
@@ -60,6 +64,11 @@ class SessionApi {
   // Adds the routes above. The handlers share ownership of the API's state, so they stay safe
   // to call after the SessionApi is gone (they answer 503).
   void add_routes(Router& router);
+
+  // Runs `job` on the API's worker, with its store connection, after what is queued before it.
+  // False when the queue is full or the API stopped. For the routes of other modules.
+  using StoreJob = std::function<void(store::SessionStore&)>;
+  [[nodiscard]] std::function<bool(StoreJob)> store_runner() const;
 
  private:
   struct Impl;

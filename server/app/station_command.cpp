@@ -14,6 +14,8 @@
 #include "control/config/robot_config.hpp"
 #include "control/config/sim_config.hpp"
 #include "control/rt/station.hpp"
+#include "server/api/param_restore.hpp"
+#include "server/api/param_set_routes.hpp"
 #include "server/api/session_routes.hpp"
 #include "server/app/commands.hpp"
 #include "server/app/config_location.hpp"
@@ -22,6 +24,7 @@
 #include "server/net/origin_policy.hpp"
 #include "server/net/station_server.hpp"
 #include "server/store/database_path.hpp"
+#include "server/store/param_store.hpp"
 #include "server/teach/store_program_repository.hpp"
 
 namespace krhr::app {
@@ -89,6 +92,22 @@ server::SessionApiOptions session_api_options(const rt::Station& station,
   return o;
 }
 
+// The live parameters of the previous runs (the database's live_params) over the configured
+// ones; prints what it restored.
+server::RestoredParams restore_live_params(const std::filesystem::path& db_path,
+                                           const controller::ParamSet& configured) {
+  store::SessionStore store(db_path);
+  store::ParamStore params(store.database());
+  server::RestoredParams r = server::restore_params(configured, params.live_values());
+  if (!r.lines.empty()) {
+    std::cout << "krhr: live parameters from " << db_path.string() << " (" << r.restored
+              << " restored; Tune > Reset all returns to the configured values):\n";
+    for (const auto& line : r.lines)
+      std::cout << "  " << line << "\n";
+  }
+  return r;
+}
+
 void print_state(const rt::StateSnapshot& s) {
   std::printf(
       "t=%8.3f s  mode=%-8s p=[%+.4f %+.4f %+.4f] m  q=[%+.4f %+.4f %+.4f %+.4f]  "
@@ -121,6 +140,12 @@ int run_station(std::span<const std::string_view> args) {
                                       ? locate_data_path("config/robot.json").string()
                                       : options.config_path;
   rt::StationSettings settings = settings_from(options, config_path);
+  const std::filesystem::path db_path = options.db_path.empty()
+                                            ? store::default_database_path()
+                                            : std::filesystem::path(options.db_path);
+  const controller::ParamSet configured_params = settings.controller.params;
+  const server::RestoredParams restored = restore_live_params(db_path, configured_params);
+  settings.controller.params = restored.values;
   rt::Station station(std::move(settings));
   std::cout << "krhr " << KRHR_VERSION << ": " << (station.simulated() ? "simulated" : "real")
             << " robot, " << station.settings().drives.rate_hz << " Hz, config " << config_path
@@ -129,9 +154,6 @@ int run_station(std::span<const std::string_view> args) {
   for (const auto& line : station.bring_up_report().lines)
     std::cout << "  " << line << "\n";
 
-  const std::filesystem::path db_path = options.db_path.empty()
-                                            ? store::default_database_path()
-                                            : std::filesystem::path(options.db_path);
   // Opening the session closes a crashed predecessor; retention follows, so it never sees an
   // open session but the new one (which it never deletes).
   SessionLogger logger(db_path, station.channels(),
@@ -141,12 +163,19 @@ int run_station(std::span<const std::string_view> args) {
   logger.start();
   std::cout << "krhr: session " << logger.session_id() << " recorded in " << db_path.string()
             << "\n";
+  if (restored.restored > 0) {
+    std::string text = std::to_string(restored.restored) + " live parameters restored:";
+    for (const auto& line : restored.lines)
+      text += " " + line + ";";
+    logger.record_action("params_restored", text, store::Role::kSystem);
+  }
 
   // Built before the loop starts (it reads the initial parameters), started after. Lease
   // changes and operator actions go to the session's events as well as to standard error.
   server::ServerConfig server_config = server_config_from(options);
   server::StoreProgramRepository programs(db_path);
   server_config.programs = &programs;
+  server_config.param_defaults = configured_params;
   server_config.log = [&logger](std::string_view line) {
     std::cerr << "krhr: " << line << "\n";
     logger.record_server_line(line);
@@ -154,6 +183,13 @@ int run_station(std::span<const std::string_view> args) {
   server::StationServer web(station, std::move(server_config));
   server::SessionApi session_api(session_api_options(station, web, logger, db_path));
   session_api.add_routes(web.router_for_setup());
+  server::ParamSetApiOptions param_sets;
+  param_sets.backend = &web.backend();
+  param_sets.run_on_store = session_api.store_runner();
+  param_sets.on_operator_action = [&logger](std::string_view name, std::string_view text) {
+    logger.record_action(name, text, store::Role::kOperator);
+  };
+  server::add_param_set_routes(web.router_for_setup(), std::move(param_sets));
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -51,7 +51,8 @@ StationServer::StationServer(rt::Station& station, ServerConfig config)
       hub_(net::make_strand(ioc_)),
       telemetry_timer_(hub_),
       poll_timer_(hub_),
-      params_(station.controller().params()) {
+      params_(station.controller().params()),
+      param_defaults_(config_.param_defaults.value_or(station.controller().params())) {
   TeachDeps teach;
   teach.geometry = station.geometry();
   teach.controller = station.settings().controller;
@@ -60,7 +61,10 @@ StationServer::StationServer(rt::Station& station, ServerConfig config)
   teach.push_path = [this](const trajectory::PlannedPath& path) {
     return channels_.paths.push(path);
   };
-  teach.submit = [this](controller::Command c, CommandDone done) { submit(c, std::move(done)); };
+  teach.submit = [this](controller::Command c, CommandDone done) {
+    c.actor = rt::Actor::kOperator;  // teach commands come from the lease holder only
+    submit(c, std::move(done));
+  };
   teach.broadcast = [this](const std::string& message) { broadcast(message); };
   teach.programs = config_.programs;
   teach_ = std::make_unique<TeachSession>(std::move(teach));
@@ -190,7 +194,10 @@ std::string StationServer::on_ws_open(const std::shared_ptr<WebSocketSession>& s
     log("operator lease to client " + std::to_string(s->id()) + " (" + s->remote() + ")");
   // Posted: it follows the hello.
   s->send(std::make_shared<const std::string>(teach_->program_message()));
-  return encode_hello(role, robot_json_, params, simulated_);
+  const json sim = simulated_ ? json{{"hand_max_force_N", station_.settings().physics.hand_max_force_N},
+                                     {"hand_max_torque_Nm", station_.settings().physics.hand_max_torque_Nm}}
+                              : json(nullptr);
+  return encode_hello(role, robot_json_, params, param_defaults_, simulated_, sim);
 }
 
 void StationServer::on_ws_close(WebSocketSession& s) {
@@ -248,13 +255,16 @@ void StationServer::on_ws_message(const std::shared_ptr<WebSocketSession>& s,
     std::lock_guard lock(mutex_);
     is_operator = lease_.held_by(s->id());
   }
-  if (!is_operator) {
+  // STOP is open to every client: anyone watching who sees danger may stop the robot (a stop
+  // cannot move it; only the operator can reset the fault). Everything else needs the lease.
+  const bool stop_by_viewer = !is_operator && pc.target == ParsedCommand::Target::kController &&
+                              pc.command.kind == controller::CommandKind::kEstop;
+  if (!is_operator && !stop_by_viewer) {
     return send_error(
         s, {pc.id, "not_operator", "",
-            s->has_token() ? "not_operator: another client holds the operator lease; send "
-                             "take_control to take it over"
-                           : "not_operator: viewers cannot command the robot; connect with "
-                             "the operator token (?token=...)"});
+            s->has_token() ? "another client is the operator: take control to command the robot"
+                           : "viewers can only stop the robot; to command it, open the station "
+                             "with the operator token (the address krhr printed at start)"});
   }
   if (pc.target == ParsedCommand::Target::kTeach) {
     teach_->handle(pc, [this, s, id = pc.id](const TeachReply& r) {
@@ -267,6 +277,11 @@ void StationServer::on_ws_message(const std::shared_ptr<WebSocketSession>& s,
     });
     return;
   }
+  controller::Command command = pc.command;
+  command.actor = is_operator ? rt::Actor::kOperator : rt::Actor::kViewer;
+  if (stop_by_viewer) {
+    log("STOP by viewer client " + std::to_string(s->id()) + " (" + s->remote() + ")");
+  }
   json extra = json::object();
   if (pc.command.kind == controller::CommandKind::kSetParam) {
     extra = {{"name", controller::param_info(pc.command.param).name}, {"value", pc.command.value}};
@@ -275,14 +290,14 @@ void StationServer::on_ws_message(const std::shared_ptr<WebSocketSession>& s,
   } else if (pc.command.kind == controller::CommandKind::kSetMode) {
     extra = {{"mode", controller::to_string(pc.command.mode)}};
   }
-  submit(pc.command, [this, s, id = pc.id, extra = std::move(extra)](const CommandOutcome& o) {
+  submit(command, [this, s, id = pc.id, extra = std::move(extra)](const CommandOutcome& o) {
     if (o.kind == CommandOutcome::Kind::kTimeout) {
       return send_error(s, {id, "timeout", "",
-                            "timeout: the control loop did not answer within " +
+                            "the control loop did not answer within " +
                                 std::to_string(config_.command_timeout.count()) + " ms"});
     }
     if (o.kind == CommandOutcome::Kind::kQueueFull) {
-      return send_error(s, {id, "busy", "", "busy: the command queue is full; retry"});
+      return send_error(s, {id, "busy", "", "the command queue is full; try again"});
     }
     if (o.result.status != controller::CommandStatus::kOk) {
       std::string field(o.result.field_view());
@@ -298,7 +313,7 @@ void StationServer::take_control(const std::shared_ptr<WebSocketSession>& s,
                                  std::uint64_t client_command_id) {
   if (!s->has_token()) {
     return send_error(s, {client_command_id, "not_operator", "",
-                          "not_operator: take_control needs the operator token (?token=...)"});
+                          "taking control needs the operator token (the address krhr printed)"});
   }
   std::optional<ClientId> previous;
   {
@@ -332,14 +347,37 @@ void StationServer::broadcast_lease(std::string_view text) {
   }
 }
 
+bool StationServer::enqueue_locked(controller::Command& command, const CommandDone& done) {
+  const std::uint64_t id = next_command_id_++;
+  command.id = id;
+  pending_.emplace(id, Pending{Clock::now() + config_.command_timeout, done});
+  if (channels_.commands.push(command)) return true;
+  pending_.erase(id);
+  return false;
+}
+
 void StationServer::submit(controller::Command command, CommandDone done) {
   {
     std::lock_guard lock(mutex_);
-    const std::uint64_t id = next_command_id_++;
-    command.id = id;
-    pending_.emplace(id, Pending{Clock::now() + config_.command_timeout, done});
-    if (channels_.commands.push(command)) return;
-    pending_.erase(id);
+    if (enqueue_locked(command, done)) return;
+  }
+  CommandOutcome o;
+  o.kind = CommandOutcome::Kind::kQueueFull;
+  done(o);
+}
+
+void StationServer::submit_params(controller::ParamUpdate update, rt::Actor actor,
+                                  CommandDone done) {
+  controller::Command command;
+  command.kind = controller::CommandKind::kSetParams;
+  command.actor = actor;
+  {
+    // The update and its command are pushed under one lock, so they reach the control thread
+    // in the same order as other updates and their commands.
+    std::lock_guard lock(mutex_);
+    update.id = next_param_update_id_++;
+    command.param_update_id = update.id;
+    if (channels_.param_updates.push(update) && enqueue_locked(command, done)) return;
   }
   CommandOutcome o;
   o.kind = CommandOutcome::Kind::kQueueFull;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -46,6 +47,9 @@ struct ServerConfig {
   std::chrono::milliseconds result_poll{2};
   // Taught programs are saved and loaded here (null: save/load refused).
   ProgramRepository* programs = nullptr;
+  // The configured parameter values (what a reset returns to); default: the controller's
+  // initial values.
+  std::optional<controller::ParamSet> param_defaults;
   // Lease changes and other operator actions, one line each. Default: standard error.
   std::function<void(std::string_view)> log;
 };
@@ -63,8 +67,10 @@ class StationServer final : private SessionHost, private ApiBackend {
   StationServer(const StationServer&) = delete;
   StationServer& operator=(const StationServer&) = delete;
 
-  // Routes may be added before start() (sessions, programs).
+  // Routes may be added before start() (sessions, programs, parameter sets).
   [[nodiscard]] Router& router_for_setup() noexcept { return router_; }
+  // What REST handlers of other modules need of the server.
+  [[nodiscard]] ApiBackend& backend() noexcept { return *this; }
   // Binds, listens, starts the timers and the io threads. Throws when binding fails.
   void start();
   // Closes the connections (going away), ends the io threads. Idempotent.
@@ -102,10 +108,14 @@ class StationServer final : private SessionHost, private ApiBackend {
   // ApiBackend
   rt::StateSnapshot latest_state() const override;
   controller::ParamSet params() const override;
+  controller::ParamSet param_defaults() const override { return param_defaults_; }
   nlohmann::json clients_json() const override;
   bool simulated() const override { return simulated_; }
   void submit(controller::Command command, CommandDone done) override;
+  void submit_params(controller::ParamUpdate update, rt::Actor actor, CommandDone done) override;
 
+  // Assigns the command its id, records `done` and pushes it; false when the ring is full.
+  bool enqueue_locked(controller::Command& command, const CommandDone& done);
   void take_control(const std::shared_ptr<WebSocketSession>& s, std::uint64_t client_command_id);
   void stop_motion_of_lost_operator(std::string& line);
   void broadcast(const std::string& message);
@@ -145,6 +155,8 @@ class StationServer final : private SessionHost, private ApiBackend {
   std::map<ClientId, Client> clients_;
   OperatorLease lease_;
   controller::ParamSet params_;
+  controller::ParamSet param_defaults_;
+  std::uint64_t next_param_update_id_ = 1;
   std::unordered_map<std::uint64_t, Pending> pending_;
   std::uint64_t next_command_id_ = 1;
   std::vector<clockid_t> thread_clocks_;

@@ -14,11 +14,16 @@ json waypoint_json(const store::Waypoint& w) {
 }
 
 std::string encode_program(std::string_view name, bool saved,
-                           std::span<const store::Waypoint> waypoints) {
+                           std::span<const store::Waypoint> waypoints, std::string_view undo) {
   json list = json::array();
   for (const auto& w : waypoints)
     list.push_back(waypoint_json(w));
-  return json{{"type", "program"}, {"name", name}, {"saved", saved}, {"waypoints", list}}.dump();
+  return json{{"type", "program"},
+              {"name", name},
+              {"saved", saved},
+              {"waypoints", list},
+              {"undo", undo.empty() ? json(nullptr) : json(undo)}}
+      .dump();
 }
 
 trajectory::Waypoint to_path_waypoint(const store::Waypoint& w) {

@@ -41,8 +41,19 @@ TeachReply from_outcome(const CommandOutcome& o, nlohmann::json extra) {
   return r;
 }
 
-std::string index_range(std::size_t count) {
-  return count == 0 ? "the program has no waypoints" : "allowed: 0.." + std::to_string(count - 1);
+constexpr std::size_t kMaxUndo = 50;
+
+// Waypoints are numbered from 1 for people; the protocol's indices start at 0.
+std::string index_range(std::size_t index, std::size_t count) {
+  const std::string which = "there is no waypoint " + std::to_string(index + 1) + " (index " +
+                            std::to_string(index) + ")";
+  return count == 0 ? which + ": the program has no waypoints"
+                    : which + ": the program has " + std::to_string(count) + " (index 0.." +
+                          std::to_string(count - 1) + ")";
+}
+
+std::string number(std::size_t index) {
+  return std::to_string(index + 1);
 }
 
 store::Waypoint waypoint_from_state(const rt::StateSnapshot& s, const kin::Geometry& g) {
@@ -98,7 +109,7 @@ trajectory::PathChecks TeachSession::checks(const controller::ParamSet& p,
 
 std::string TeachSession::program_message() const {
   std::lock_guard lock(mutex_);
-  return encode_program(name_, saved_, waypoints_);
+  return encode_program(name_, saved_, waypoints_, undo_.empty() ? "" : undo_.back().what);
 }
 
 std::vector<store::Waypoint> TeachSession::waypoints() const {
@@ -107,7 +118,28 @@ std::vector<store::Waypoint> TeachSession::waypoints() const {
 }
 
 void TeachSession::changed() {
-  pending_program_ = encode_program(name_, saved_, waypoints_);
+  pending_program_ =
+      encode_program(name_, saved_, waypoints_, undo_.empty() ? "" : undo_.back().what);
+}
+
+void TeachSession::remember(std::string what) {
+  if (undo_.size() == kMaxUndo) undo_.erase(undo_.begin());
+  undo_.push_back({std::move(what), name_, saved_, waypoints_});
+}
+
+TeachReply TeachSession::undo() {
+  std::lock_guard lock(mutex_);
+  if (undo_.empty()) return error("refused", "", "nothing to undo");
+  UndoStep step = std::move(undo_.back());
+  undo_.pop_back();
+  name_ = std::move(step.name);
+  waypoints_ = std::move(step.waypoints);
+  // Back to what was saved only if nothing was saved in between (the step remembers it).
+  saved_ = step.saved;
+  changed();
+  TeachReply r;
+  r.extra = {{"undone", step.what}, {"waypoints", waypoints_.size()}};
+  return r;
 }
 
 void TeachSession::finish(TeachDone& done, const TeachReply& reply) {
@@ -138,10 +170,13 @@ void TeachSession::handle(const ParsedCommand& c, TeachDone done) {
     reply = move(a);
   } else if (name == "new_program") {
     std::lock_guard lock(mutex_);
+    if (!waypoints_.empty() || !name_.empty()) remember("new program");
     waypoints_.clear();
     name_.clear();
     saved_ = true;
     changed();
+  } else if (name == "undo") {
+    reply = undo();
   } else if (name == "save_program") {
     reply = save(a);
   } else if (name == "load_program") {
@@ -156,7 +191,7 @@ TeachReply TeachSession::record(const TeachArgs& a) {
   const rt::StateSnapshot s = deps_.state();
   if (s.mode != Mode::kHold && s.mode != Mode::kGuide && s.mode != Mode::kJog) {
     return error("refused", "",
-                 "record_waypoint works in hold, guide or jog (now " +
+                 "waypoints are recorded in hold, guide or jog (the robot is in " +
                      std::string(controller::to_string(s.mode)) + ")");
   }
   if (!s.kinematics_ok || s.enabling) {
@@ -173,8 +208,11 @@ TeachReply TeachSession::record(const TeachArgs& a) {
   const std::size_t at = a.index ? static_cast<std::size_t>(*a.index) : waypoints_.size();
   if (at > waypoints_.size()) {
     return error("invalid", "args.index",
-                 "args.index (insert before) must be in 0.." + std::to_string(waypoints_.size()));
+                 "a waypoint can be inserted before waypoints 1.." +
+                     std::to_string(waypoints_.size() + 1) + " (index 0.." +
+                     std::to_string(waypoints_.size()) + ")");
   }
+  remember("record waypoint " + number(at));
   waypoints_.insert(waypoints_.begin() + static_cast<std::ptrdiff_t>(at), w);
   saved_ = false;
   changed();
@@ -186,9 +224,12 @@ TeachReply TeachSession::record(const TeachArgs& a) {
 TeachReply TeachSession::update(const TeachArgs& a) {
   std::lock_guard lock(mutex_);
   const auto i = static_cast<std::size_t>(*a.index);
-  if (i >= waypoints_.size()) return error("invalid", "args.index", index_range(waypoints_.size()));
+  if (i >= waypoints_.size()) {
+    return error("invalid", "args.index", index_range(i, waypoints_.size()));
+  }
   store::Waypoint w = waypoints_[i];
   if (auto e = apply_properties(a, w)) return *e;
+  remember("edit waypoint " + number(i));
   waypoints_[i] = w;
   saved_ = false;
   changed();
@@ -200,7 +241,10 @@ TeachReply TeachSession::update(const TeachArgs& a) {
 TeachReply TeachSession::remove(const TeachArgs& a) {
   std::lock_guard lock(mutex_);
   const auto i = static_cast<std::size_t>(*a.index);
-  if (i >= waypoints_.size()) return error("invalid", "args.index", index_range(waypoints_.size()));
+  if (i >= waypoints_.size()) {
+    return error("invalid", "args.index", index_range(i, waypoints_.size()));
+  }
+  remember("delete waypoint " + number(i));
   waypoints_.erase(waypoints_.begin() + static_cast<std::ptrdiff_t>(i));
   saved_ = false;
   changed();
@@ -212,9 +256,13 @@ TeachReply TeachSession::move(const TeachArgs& a) {
   const auto from = static_cast<std::size_t>(*a.from);
   const auto to = static_cast<std::size_t>(*a.to);
   if (from >= waypoints_.size()) {
-    return error("invalid", "args.from", index_range(waypoints_.size()));
+    return error("invalid", "args.from", index_range(from, waypoints_.size()));
   }
-  if (to >= waypoints_.size()) return error("invalid", "args.to", index_range(waypoints_.size()));
+  if (to >= waypoints_.size()) {
+    return error("invalid", "args.to", index_range(to, waypoints_.size()));
+  }
+  if (from == to) return {};
+  remember("move waypoint " + number(from) + " to " + number(to));
   const store::Waypoint w = waypoints_[from];
   waypoints_.erase(waypoints_.begin() + static_cast<std::ptrdiff_t>(from));
   waypoints_.insert(waypoints_.begin() + static_cast<std::ptrdiff_t>(to), w);
@@ -256,6 +304,7 @@ TeachReply TeachSession::load(const TeachArgs& a) {
                  "no program named '" + a.program_name + "' (see GET /api/programs)");
   }
   std::lock_guard lock(mutex_);
+  if (!waypoints_.empty() || !name_.empty()) remember("load program '" + program->name + "'");
   name_ = program->name;
   waypoints_ = program->waypoints;
   saved_ = true;
@@ -271,9 +320,11 @@ void TeachSession::start_path(const std::string& name, std::optional<int> from, 
   const controller::ParamSet params = deps_.params();
   const bool to_start = name == "move_to_start";
   if (s.mode != Mode::kHold || s.enabling) {
-    return done(
-        error("refused", "",
-              name + " starts from hold (now " + std::string(controller::to_string(s.mode)) + ")"));
+    return done(error("refused", "",
+                      std::string(to_start ? "moving to the start" : "playing") +
+                          " begins from hold (the robot is in " +
+                          std::string(controller::to_string(s.mode)) +
+                          (s.enabling ? ", drives still enabling" : "") + ")"));
   }
   std::vector<trajectory::Waypoint> program;
   {
@@ -293,7 +344,7 @@ void TeachSession::start_path(const std::string& name, std::optional<int> from, 
   if (!plan.path) {
     std::string field = plan.error->field;
     if (field == "from") field = to_start ? "args.index" : "args.from";
-    return done(error("refused", field, name + " refused: " + plan.error->message));
+    return done(error("refused", field, plan.error->message));
   }
   trajectory::PlannedPath& path = *plan.path;
   controller::Command cmd;
@@ -341,7 +392,8 @@ void TeachSession::step(TeachDone done) {
     }
   }
   if (!at) {
-    return done(error("refused", "", "step: the robot is not at a waypoint; move_to_start first"));
+    return done(
+        error("refused", "", "the robot is not at a waypoint: move to the start first, then step"));
   }
   start_path("play", at, true, std::move(done));
 }

@@ -46,6 +46,7 @@ struct TeachDeps {
 // The program being taught, and the commands that edit, store and play it (DESIGN.md 5):
 // waypoints recorded from the live state, edited without re-teaching, saved by name, and
 // played or approached through paths planned and checked here, off the control thread.
+// Every edit (record, update, delete, move, new, load) can be undone, the last 50 of them.
 class TeachSession {
  public:
   explicit TeachSession(TeachDeps deps);
@@ -71,6 +72,9 @@ class TeachSession {
   TeachReply load(const TeachArgs& args);
   void start_path(const std::string& name, std::optional<int> from, bool step, TeachDone done);
   void step(TeachDone done);
+  TeachReply undo();
+  // Keeps the program as it is now (mutex_ held), so that `undo` can return to it.
+  void remember(std::string what);
   void changed();  // the program changed (mutex_ held): broadcast it after the reply
   void finish(TeachDone& done, const TeachReply& reply);
 
@@ -79,6 +83,13 @@ class TeachSession {
   std::string name_;
   bool saved_ = true;
   std::vector<store::Waypoint> waypoints_;
+  struct UndoStep {
+    std::string what;  // "delete waypoint 3": what undoing takes back
+    std::string name;
+    bool saved = true;
+    std::vector<store::Waypoint> waypoints;
+  };
+  std::vector<UndoStep> undo_;  // oldest first, at most kMaxUndo
   std::uint64_t next_path_id_ = 1;
   std::string pending_program_;
 };
