@@ -1,8 +1,11 @@
 // What the station told this page: hello (robot, params, modes, simulated, version), this
-// client's role, the live parameter values, the program being edited and the recent events.
+// client's role and who holds the operator lease, the live parameter values, the program being
+// edited and the recent events.
 //
-// Events (EventTarget): 'hello', 'role', 'params' {detail: name|null}, 'program', 'event'
-// {detail: event}, 'ack' {detail: ack}, 'error' {detail: error}.
+// Events (EventTarget): 'hello', 'role' (also when the lease moves between other clients),
+// 'params' {detail: name|null}, 'program', 'event' {detail: event}, 'ack' {detail: ack},
+// 'error' {detail: error}.
+import { get } from './rest.mjs';
 
 const MAX_EVENTS = 300;
 
@@ -13,6 +16,7 @@ export class StationModel extends EventTarget {
     this.hasToken = Boolean(token);
     this.hello = null;
     this.role = 'viewer';
+    this.leaseHolder = null; // client id holding the lease, 0 when free, null when unknown
     this.params = new Map();
     this.program = null;
     this.events = [];
@@ -24,6 +28,11 @@ export class StationModel extends EventTarget {
 
   get isOperator() {
     return this.role === 'operator' && this.connection.open;
+  }
+
+  // Whether another client holds the lease (false when it is free or unknown).
+  get otherOperator() {
+    return this.role !== 'operator' && Boolean(this.leaseHolder);
   }
 
   get simulated() {
@@ -62,7 +71,15 @@ export class StationModel extends EventTarget {
         this.emit('hello', m);
         this.emit('params', null);
         this.role = '';
+        this.leaseHolder = null;
         this.#setRole(m.role);
+        if (m.role !== 'operator') {
+          get('/api/status').then((st) => {
+            if (this.leaseHolder !== null) return; // a lease event was faster
+            this.leaseHolder = st?.clients?.operator ?? 0;
+            this.emit('role', this.role);
+          }).catch(() => {});
+        }
         break;
       case 'program':
         this.program = m;
@@ -71,7 +88,11 @@ export class StationModel extends EventTarget {
       case 'event':
         this.events.push(m);
         if (this.events.length > MAX_EVENTS) this.events.splice(0, this.events.length - MAX_EVENTS);
-        if (m.kind === 'lease' && m.role) this.#setRole(m.role);
+        if (m.kind === 'lease') {
+          this.leaseHolder = m.holder ?? 0;
+          if (m.role === this.role) this.emit('role', this.role); // the banner may change
+          else if (m.role) this.#setRole(m.role);
+        }
         if (m.kind === 'param_change' && this.params.has(m.name) && Number.isFinite(m.new)) {
           this.params.get(m.name).value = m.new;
           this.emit('params', m.name);

@@ -3,7 +3,9 @@
 // kinematic is computed here: positions come from the server, this only places drawing
 // primitives between them.
 //
-// Also draws a taught path (waypoint positions), a spring target while the simulated hand
+// Also draws a taught path (a tube through the waypoints, numbered from 1, the start green, the
+// waypoint being approached red; a thin line shows it through the robot), a spring target and
+// the force of the simulated hand (an arrow at the platform with its value in newtons) while it
 // drags the platform, and renders only when something changed and the view is on screen.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -32,8 +34,11 @@ const MATERIALS = {
   jaw: material(0xffc21a, { roughness: 0.45 }),
   carriage: material(0x4a5563),
   ghost: material(0x7a4fc2, { transparent: true, opacity: 0.35, depthWrite: false }),
-  path: new THREE.LineBasicMaterial({ color: 0x7a4fc2 }),
+  path: material(0x7a4fc2, { roughness: 0.4 }),
+  pathXray: new THREE.LineBasicMaterial({ color: 0x7a4fc2, transparent: true, opacity: 0.5, depthTest: false }),
   waypoint: material(0x7a4fc2),
+  start: material(0x1f9d55),
+  force: new THREE.MeshBasicMaterial({ color: 0xe8590c }),
   target: material(0xff5a4e, { transparent: true, opacity: 0.55, depthWrite: false }),
 };
 
@@ -198,6 +203,23 @@ export class RobotView {
     this.resizeObserver = new ResizeObserver(() => this.#resize());
     this.resizeObserver.observe(container);
     this.#resize();
+    this.#compileMaterials();
+  }
+
+  // Compiles the shaders of every material now: a software rasteriser takes up to a second per
+  // new shader, which would stall the page (and its hold-to-run heartbeats) the first time a
+  // highlighted waypoint or the hand's force appears.
+  #compileMaterials() {
+    const samples = new THREE.Group();
+    for (const m of Object.values(MATERIALS)) {
+      samples.add(m.isLineBasicMaterial ? new THREE.Line(new THREE.BufferGeometry(), m) : new THREE.Mesh(UNIT_SPHERE, m));
+    }
+    this.scene.add(samples);
+    try {
+      this.renderer.compile(this.scene, this.camera);
+    } finally {
+      this.scene.remove(samples);
+    }
   }
 
   get canvas() {
@@ -250,9 +272,49 @@ export class RobotView {
   #buildPath() {
     this.pathGroup = new THREE.Group();
     this.scene.add(this.pathGroup);
-    this.pathLine = new THREE.Line(new THREE.BufferGeometry(), MATERIALS.path);
+    this.pathLine = new THREE.Line(new THREE.BufferGeometry(), MATERIALS.pathXray);
+    this.pathLine.renderOrder = 10; // drawn last, over the robot
     this.pathGroup.add(this.pathLine);
+    this.pathTubes = [];
     this.pathMarkers = [];
+    this.labels = document.createElement('div');
+    this.labels.className = 'view-labels';
+    this.container.append(this.labels);
+    this.pathLabels = [];
+    // The simulated hand's force: an arrow from the platform origin, 4 mm per newton.
+    this.force = new THREE.Group();
+    this.forceShaft = new THREE.Mesh(UNIT_CYLINDER, MATERIALS.force);
+    this.forceTip = new THREE.Mesh(new THREE.ConeGeometry(0.009, 0.022, 16), MATERIALS.force);
+    this.force.add(this.forceShaft, this.forceTip);
+    this.force.visible = false;
+    this.scene.add(this.force);
+    this.forceLabel = document.createElement('div');
+    this.forceLabel.className = 'view-label force';
+    this.forceLabel.hidden = true;
+    this.labels.append(this.forceLabel);
+    this.forceTipAt = new THREE.Vector3();
+  }
+
+  // The force the simulated hand applies at the platform origin (N, base frame), or null.
+  setForce(origin, force) {
+    const f = force ? new THREE.Vector3(force[0], force[1], force[2]) : null;
+    const n = f ? f.length() : 0;
+    const visible = Boolean(f) && n > 0.05;
+    if (visible) {
+      const length = Math.min(0.25, 0.004 * n) + 0.02;
+      const dir = f.clone().divideScalar(n);
+      const o = new THREE.Vector3(origin[0], origin[1], origin[2]);
+      this.forceShaft.scale.set(0.0035, length - 0.022, 0.0035);
+      this.forceShaft.position.copy(o).addScaledVector(dir, (length - 0.022) / 2);
+      this.forceShaft.quaternion.setFromUnitVectors(Y_AXIS, dir);
+      this.forceTip.position.copy(o).addScaledVector(dir, length - 0.011);
+      this.forceTip.quaternion.setFromUnitVectors(Y_AXIS, dir);
+      this.forceTipAt.copy(o).addScaledVector(dir, length + 0.012);
+      this.forceLabel.textContent = `${n.toFixed(1)} N`;
+    }
+    if (visible !== this.force.visible || visible) this.needsRender = true;
+    this.force.visible = visible;
+    this.forceLabel.hidden = !visible;
   }
 
   // state: {pose:{p, quat_wxyz}, gripper:{opening, offset}, bodies?:{legs, platform_joints}}
@@ -280,17 +342,62 @@ export class RobotView {
     this.pathLine.geometry.dispose();
     this.pathLine.geometry = new THREE.BufferGeometry();
     this.pathLine.geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+    const segments = Math.max(0, points.length - 1);
+    while (this.pathTubes.length > segments) this.pathGroup.remove(this.pathTubes.pop().mesh);
+    while (this.pathTubes.length < segments) this.pathTubes.push(new Link(this.pathGroup, 0.0028, MATERIALS.path));
+    for (let i = 0; i < segments; i++) this.pathTubes[i].set(v3(points[i].p), v3(points[i + 1].p));
     while (this.pathMarkers.length > points.length) this.pathGroup.remove(this.pathMarkers.pop());
     while (this.pathMarkers.length < points.length) {
       this.pathMarkers.push(ball(this.pathGroup, 0.0065, MATERIALS.waypoint));
     }
+    while (this.pathLabels.length > points.length) this.pathLabels.pop().remove();
+    while (this.pathLabels.length < points.length) {
+      const label = document.createElement('div');
+      label.className = 'view-label waypoint';
+      this.labels.append(label);
+      this.pathLabels.push(label);
+    }
     points.forEach((w, i) => {
       const m = this.pathMarkers[i];
       m.position.set(w.p[0], w.p[1], w.p[2]);
-      m.scale.setScalar(i === highlight ? 0.011 : i === 0 ? 0.0085 : 0.0065);
-      m.material = i === highlight ? MATERIALS.target : MATERIALS.waypoint;
+      m.scale.setScalar(i === highlight ? 0.011 : i === 0 ? 0.0095 : 0.0072);
+      m.material = i === highlight ? MATERIALS.target : i === 0 ? MATERIALS.start : MATERIALS.waypoint;
+      const label = this.pathLabels[i];
+      label.textContent = String(i + 1);
+      label.classList.toggle('start', i === 0);
+      label.classList.toggle('target', i === highlight);
+      label.at = m.position;
     });
     this.needsRender = true;
+  }
+
+  // Turns the camera to `points` ([{p:[3]}], e.g. a taught path) and comes close enough to see
+  // them all, keeping the direction it looks from.
+  frameOn(points) {
+    if (!points.length) return;
+    const box = new THREE.Box3();
+    for (const w of points) box.expandByPoint(v3(w.p));
+    const centre = box.getCenter(new THREE.Vector3());
+    const radius = Math.max(0.04, box.getSize(new THREE.Vector3()).length() / 2);
+    const distance = (1.8 * radius) / Math.tan((this.camera.fov * Math.PI) / 360);
+    const dir = new THREE.Vector3().subVectors(this.camera.position, this.controls.target).normalize();
+    this.controls.target.copy(centre);
+    this.camera.position.copy(centre).addScaledVector(dir, Math.max(distance, this.controls.minDistance));
+    this.controls.update();
+    this.needsRender = true;
+  }
+
+  // Places the HTML labels (waypoint numbers, the force) at their points on screen.
+  #placeLabels() {
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    const place = (label, at) => {
+      const v = at.clone().project(this.camera);
+      const behind = v.z > 1;
+      label.style.visibility = behind ? 'hidden' : '';
+      label.style.transform = `translate(${((v.x + 1) / 2) * w + 8}px, ${((1 - v.y) / 2) * h - 20}px)`;
+    };
+    for (const label of this.pathLabels) place(label, label.at);
+    if (!this.forceLabel.hidden) place(this.forceLabel, this.forceTipAt);
   }
 
   setTarget(p) {
@@ -316,6 +423,7 @@ export class RobotView {
     this.lastRender = now;
     this.needsRender = false;
     this.renderer.render(this.scene, this.camera);
+    this.#placeLabels();
   }
 
   #resize() {

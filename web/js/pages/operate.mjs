@@ -15,22 +15,31 @@ export class OperatePage {
     this.connection = connection;
     this.model = model;
     this.refs = mount(root, `
-      <div class="layout">
+      <div class="layout operate">
         <div class="card flush viewport" data-ref="viewport">
           <div class="overlay tl"><div class="glass legend-axes">
             <b class="x">x</b><b class="y">y</b><b class="z">z</b><span class="muted">base and platform frames</span>
             <div class="muted num" data-ref="rate">– states/s</div></div></div>
           <div class="overlay tr"><button type="button" class="small" data-ref="resetCamera" title="reset the camera">Reset view</button></div>
           <div class="overlay bl" data-ref="simHint" hidden><div class="glass">
-            <b>Simulation:</b> drag the platform with the mouse to push it with a virtual hand.
-            In <b>Hold</b> it springs back; switch to <b>Guide</b> to move it freely.</div></div>
+            <b>Simulation:</b> drag the platform to push it with a virtual hand (at most
+            <span class="num" data-ref="handMax">30</span> N, the arrow shows the force).
+            In <b>Guide</b> it follows the hand. In <b>Hold</b> it resists only as hard as the weak
+            direct drives can (<span class="num" data-ref="torqueLimit">1.0</span> N m per motor):
+            a firm push moves it, and it springs back when you let go — unless the push takes it to a
+            safety limit (a singularity margin, a joint limit), which stops it with a fault.</div></div>
+          <div class="stale-note" data-ref="stale" hidden>no connection — last known state</div>
         </div>
-        <div class="stack">
+        <div class="stack controls">
           <div class="card"><div class="card-head"><h2>Mode</h2></div>
             <fieldset class="needs-operator" data-ref="modes"></fieldset></div>
-          <div class="card"><div class="card-head"><h2>Platform pose</h2>
+          <div class="card pose-card"><div class="card-head"><h2>Platform pose</h2>
             <span class="right muted num" data-ref="beta"></span></div>
             <div data-ref="pose"></div></div>
+          <div class="card jog-card"><div class="card-head"><h2>Jog</h2><span class="right muted">hold to move</span></div>
+            <fieldset class="needs-operator" data-ref="jog"></fieldset></div>
+          <div class="card"><div class="card-head"><h2>Singularity margins</h2></div>
+            <div data-ref="margins"></div></div>
           <div class="card"><div class="card-head"><h2>Gripper</h2>
             <span class="right"><b class="num" data-ref="opening">–</b><span class="unit">mm</span>
             <span class="muted num" data-ref="offset" title="jaw centre offset"></span></span></div>
@@ -44,10 +53,6 @@ export class OperatePage {
                 <button type="button" data-ref="gripClose">Close</button>
               </div>
             </fieldset></div>
-          <div class="card"><div class="card-head"><h2>Singularity margins</h2></div>
-            <div data-ref="margins"></div></div>
-          <div class="card"><div class="card-head"><h2>Jog</h2><span class="right muted">hold to move</span></div>
-            <fieldset class="needs-operator" data-ref="jog"></fieldset></div>
         </div>
       </div>`);
     const r = this.refs;
@@ -65,6 +70,13 @@ export class OperatePage {
     });
     this.#setupGripper();
     model.addEventListener('hello', (e) => this.#onHello(e.detail));
+    model.addEventListener('params', () => setText(this.refs.torqueLimit, model.paramValue('torque_limit', 1).toFixed(2)));
+    connection.addEventListener('status', ({ detail }) => {
+      const stale = detail.status !== 'open';
+      setHidden(this.refs.stale, !stale);
+      if (stale) this.margins.reset();
+      this.pendingShow = true;
+    });
     r.resetCamera.addEventListener('click', () => this.#resetCamera());
     onFrame((s) => this.#frame(s));
   }
@@ -84,6 +96,7 @@ export class OperatePage {
     s.max = robot.grip_max ?? 0.08;
     s.step = 0.0005;
     setHidden(this.refs.simHint, !hello.simulated);
+    if (Number.isFinite(hello.sim?.hand_max_force_N)) setText(this.refs.handMax, hello.sim.hand_max_force_N.toFixed(0));
   }
 
   #setupGripper() {
@@ -122,9 +135,10 @@ export class OperatePage {
     if (s) {
       const r = this.refs;
       this.view.update(s);
+      this.view.setForce(s.pose.p, s.sim_hand?.active ? s.sim_hand.force : null);
       this.modes.update(s);
       this.pose.update(s.pose);
-      this.margins.update(s.margins);
+      this.margins.update(s.margins, s.t);
       setText(r.opening, mm(s.gripper.opening));
       setText(r.offset, ` offset ${mm(s.gripper.offset)}`);
       setText(r.beta, `β ${s.beta.map((b) => deg(b, 0)).join(' / ')} °`);

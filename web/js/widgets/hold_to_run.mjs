@@ -1,6 +1,7 @@
-// Hold-to-run: while a control is held (pointer or keyboard), `tick()` runs every `periodMs`;
-// release, leaving, losing focus or hiding the tab ends it at once. The server's dead-man
-// timeout stops the motion if the ticks stop arriving for any other reason.
+// Hold-to-run: while a control is held (pointer, or Enter on the keyboard: the space bar is
+// STOP), `tick()` runs every `periodMs`; release, leaving, losing focus or hiding the tab ends
+// it at once. The server's dead-man timeout stops the motion if the ticks stop arriving for any
+// other reason.
 
 export function holdToRun(button, { start = () => {}, tick, stop = () => {}, periodMs }) {
   let timer = null;
@@ -31,9 +32,9 @@ export function holdToRun(button, { start = () => {}, tick, stop = () => {}, per
   button.addEventListener('pointercancel', end);
   button.addEventListener('lostpointercapture', end);
   button.addEventListener('keydown', (e) => {
-    if ((e.key === ' ' || e.key === 'Enter') && !e.repeat) { e.preventDefault(); begin(); }
+    if (e.key === 'Enter' && !e.repeat) { e.preventDefault(); begin(); }
   });
-  button.addEventListener('keyup', (e) => { if (e.key === ' ' || e.key === 'Enter') end(); });
+  button.addEventListener('keyup', (e) => { if (e.key === 'Enter') end(); });
   button.addEventListener('blur', end);
   button.addEventListener('contextmenu', (e) => e.preventDefault());
   document.addEventListener('visibilitychange', () => { if (document.hidden) end(); });

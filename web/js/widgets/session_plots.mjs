@@ -1,6 +1,8 @@
 // Stacked time plots of a recorded session (uPlot): one shared time axis, a shared cursor,
 // drag to zoom (all plots), double-click to zoom out, mode bands behind the curves, event
-// markers, a pinned instant, and an optional second session overlaid (dashed) on the same axes.
+// markers, a pinned instant, and an optional second session overlaid (dashed) on the same axes
+// (the time axis stays the main session's). Any logged column can be added to a plot or to a
+// new plot of its own (`signals`).
 import uPlot from 'uplot';
 import { rpyOfQuat } from '../format.mjs';
 
@@ -11,16 +13,19 @@ const EVENT_COLORS = { fault: '#d23a30', mode_change: '#0b72b9', param_change: '
 const XYZ = ['#d23a30', '#1f9d55', '#1d6fd6'];
 const LEGS = ['#0b72b9', '#5fa8dc', '#a9d0ee', '#d97a0b', '#f0a84c', '#f7cf97', '#1f9d55', '#62c08a', '#a7dfbe'];
 
-// Each plot: title, unit, and how to derive its curves from the sample columns (by name).
-const PLOTS = [
-  { title: 'Position (z on the right axis)', unit: 'mm', right: 'z mm',
+const PICKED = ['#e8590c', '#0ca678', '#ae3ec9', '#1c7ed6', '#f59f00', '#495057', '#d6336c', '#2b8a3e'];
+
+// Each plot: key (in links), title, unit, and how to derive its curves from the sample columns
+// (by name). Picked signals are added to a plot as they are logged (SI units).
+export const PLOTS = [
+  { key: 'position', title: 'Position (z on the right axis)', unit: 'mm', right: 'z mm',
     curves: (c) => ['x', 'y', 'z'].map((a, i) => ({ label: a, color: XYZ[i], values: scale(c[`p_${a}`], 1000), right: a === 'z' })) },
-  { title: 'Orientation (roll, pitch, yaw)', unit: '°', curves: orientation },
-  { title: 'Gripper', unit: 'mm', curves: (c) => [
+  { key: 'orientation', title: 'Orientation (roll, pitch, yaw)', unit: '°', curves: orientation },
+  { key: 'gripper', title: 'Gripper', unit: 'mm', curves: (c) => [
       { label: 'opening', color: '#d9a400', values: scale(c.gripper_opening, 1000) },
       { label: 'offset', color: '#6b7482', values: scale(c.gripper_offset, 1000) }] },
-  { title: 'Singularity margins (0 = singular; dashed: warn and stop levels)', unit: '', levels: true, fromZero: true, curves: margins },
-  { title: 'Motor torques', unit: 'N m', curves: torques },
+  { key: 'margins', title: 'Singularity margins (0 = singular; dashed: warn and stop levels)', unit: '', levels: true, fromZero: true, curves: margins },
+  { key: 'torques', title: 'Motor torques', unit: 'N m', curves: torques },
 ];
 
 function scale(values, k) {
@@ -60,6 +65,27 @@ export function columnsByName(samples) {
   return Object.fromEntries((samples.columns ?? []).map((col) => [col.name, col.values]));
 }
 
+// The plots to draw: the built-in ones with the signals picked for them, then a plot for each
+// new plot key ('new1', ...) holding its signals. signals: [{plot, column}]; units: {column: unit}.
+function plotsWith(signals, units) {
+  const picked = (key) => signals.filter((s) => s.plot === key);
+  const pickedCurves = (key, offset = 0) => (c) => picked(key).map((s, i) => ({
+    label: s.column, color: PICKED[(i + offset) % PICKED.length], values: c[s.column] ?? null, picked: true }));
+  const defs = PLOTS.map((d) => {
+    if (!picked(d.key).length) return d;
+    const extra = pickedCurves(d.key);
+    return { ...d, curves: (c) => [...d.curves(c), ...extra(c)] };
+  });
+  const extraKeys = [...new Set(signals.map((s) => s.plot).filter((k) => !PLOTS.some((d) => d.key === k)))];
+  extraKeys.forEach((key, n) => {
+    const cols = picked(key).map((s) => s.column);
+    const unitsHere = [...new Set(cols.map((c) => units[c] ?? ''))];
+    defs.push({ key, title: `Plot ${n + 1}: ${cols.join(', ')}`, unit: unitsHere.length === 1 ? unitsHere[0] : unitsHere.join(', '),
+      curves: pickedCurves(key, n) });
+  });
+  return defs;
+}
+
 export class SessionPlots {
   // handlers: {onCursor(tRel|null), onPin(tRel), onZoom(min|null, max|null)}
   constructor(root, handlers) {
@@ -75,15 +101,18 @@ export class SessionPlots {
     this.resize.observe(root);
   }
 
-  // main: {t: [rel s], cols, mode: [names]}; compare: same or null; events: [{t (rel), kind, name}]
-  setData({ main, compare, events, levels, range }) {
+  // main: {t: [rel s], cols, mode: [names]}; compare: same or null; events: [{t (rel), kind, name}];
+  // range: {min, max} of the time axis (the main session's); signals: [{plot, column}] picked;
+  // units: {column: unit}.
+  setData({ main, compare, events, levels, range, signals = [], units = {} }) {
     this.events = events;
     this.levels = levels;
     this.bands = modeBands(main.t, main.mode);
     this.#destroy();
     const width = this.#width();
     const sets = [main, compare].filter(Boolean);
-    for (const def of PLOTS) {
+    this.defs = plotsWith(signals, units);
+    for (const def of this.defs) {
       const curvesPer = sets.map((s) => def.curves(s.cols).filter((c) => c.values));
       if (!curvesPer[0]?.length) continue;
       const tables = curvesPer.map((curves, k) => [sets[k].t, ...curves.map((c) => c.values)]);
@@ -100,6 +129,7 @@ export class SessionPlots {
       });
       const title = document.createElement('div');
       title.className = 'plot-title';
+      title.dataset.plot = def.key;
       title.textContent = def.unit ? `${def.title} [${def.unit}]` : def.title;
       this.root.append(title);
       const holder = document.createElement('div');
@@ -109,6 +139,16 @@ export class SessionPlots {
       this.plots.push(u);
       if (range) u.setScale('x', range);
     }
+  }
+
+  // Empties the plots (while another session loads).
+  clear() {
+    this.#destroy();
+  }
+
+  // The plots drawn, for the signal picker: [{key, title}].
+  get drawn() {
+    return this.plots.map((u) => ({ key: u.krhrDef.key, title: u.krhrDef.title }));
   }
 
   #options(width, series, def) {
@@ -189,7 +229,28 @@ export class SessionPlots {
   moveCursor(t) {
     const u = this.plots[0];
     if (!u) return;
-    u.setCursor({ left: u.valToPos(t, 'x'), top: 20 });
+    const place = () => u.setCursor({ left: u.valToPos(t, 'x'), top: 20 });
+    place();
+    requestAnimationFrame(place); // again once laid out
+  }
+
+  // Every legend shows the values of the point at t (or the nearest one), whatever pixel the
+  // cursor rounded to. After the plots have laid themselves out (the next frame).
+  legendAt(t) {
+    const apply = () => {
+      for (const u of this.plots) {
+        const ts = u.data[0];
+        if (!ts?.length) continue;
+        let lo = 0, hi = ts.length - 1;
+        while (hi - lo > 1) {
+          const mid = (lo + hi) >> 1;
+          if (ts[mid] <= t) lo = mid; else hi = mid;
+        }
+        u.setLegend({ idx: Math.abs(ts[hi] - t) < Math.abs(ts[lo] - t) ? hi : lo }, false);
+      }
+    };
+    apply();
+    requestAnimationFrame(() => requestAnimationFrame(apply));
   }
 
   #drawBands(u) {
