@@ -15,3 +15,5 @@ krhr_add_gtest(NAME store_csv_export_test SOURCES csv_export_test.cpp LIBS krhr_
 krhr_add_gtest(NAME store_retention_test SOURCES retention_test.cpp LIBS krhr_store)
 krhr_add_gtest(NAME store_program_store_test SOURCES program_store_test.cpp LIBS krhr_store)
 krhr_add_gtest(NAME store_session_report_test SOURCES session_report_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_param_store_test SOURCES param_store_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_sample_overview_test SOURCES sample_overview_test.cpp LIBS krhr_store)

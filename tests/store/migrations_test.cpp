@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "server/store/database.hpp"
+#include "server/store/param_store.hpp"
 #include "server/store/session_store.hpp"
 #include "server/store/store_error.hpp"
 #include "tests/store/store_test_support.hpp"
@@ -90,16 +91,15 @@ TEST(Migrations, AVersion1DatabaseIsUpgradedAndKeepsItsData) {
   EXPECT_EQ(store.load_program("after upgrade").waypoints.size(), 2u);
 }
 
-TEST(Migrations, TheVersionBeforeTheLatestIsUpgraded) {
+TEST(Migrations, AVersion3DatabaseGetsBlendRadii) {
   test::TempFolder folder;
   const auto file = folder.file("previous.db");
-  const int previous = supported_schema_version() - 1;
+  const int previous = 3;
   {
     Database db(file);
     ASSERT_EQ(migrate(db, builtin_migrations().first(static_cast<std::size_t>(previous))),
               previous);
     // Version 3 had programs without blend radii.
-    ASSERT_EQ(previous, 3) << "update this test's data for the migration before the latest";
     db.exec(
         "INSERT INTO programs (id, name, created_at, updated_at) VALUES (4, 'taught',"
         " '2024-01-01T00:00:00.000Z', '2024-01-01T00:00:00.000Z');"
@@ -123,6 +123,35 @@ TEST(Migrations, TheVersionBeforeTheLatestIsUpgraded) {
   EXPECT_EQ(store.load_program("taught").waypoints[1].blend_m, 0.01);
   EXPECT_THROW(store.database().exec("UPDATE waypoints SET blend_m = -1"), StoreError)
       << "the CHECK of the new column holds";
+}
+
+TEST(Migrations, TheVersionBeforeTheLatestIsUpgraded) {
+  test::TempFolder folder;
+  const auto file = folder.file("previous.db");
+  const int previous = supported_schema_version() - 1;
+  ASSERT_EQ(previous, 5) << "update this test's data for the migration before the latest";
+  std::int64_t id = 0;
+  {
+    Database db(file);
+    ASSERT_EQ(migrate(db, builtin_migrations().first(static_cast<std::size_t>(previous))),
+              previous);
+    // Version 5 had no live parameters, parameter sets or sample overview.
+    db.exec(
+        "INSERT INTO sessions (id, started_at, ended_at, end_reason, software_version,"
+        " sample_rate_hz) VALUES (3, '2024-01-01T00:00:00.000Z', '2024-01-01T00:01:00.000Z',"
+        " 'stopped', 'old', 1000)");
+    id = 3;
+  }
+  SessionStore store(file);
+  EXPECT_EQ(store.database().query_int("PRAGMA user_version"), supported_schema_version());
+  EXPECT_EQ(store.database().query_int("SELECT COUNT(*) FROM live_params"), 0);
+  EXPECT_EQ(store.database().query_int("SELECT COUNT(*) FROM param_sets"), 0);
+  EXPECT_EQ(store.database().query_int("SELECT COUNT(*) FROM sample_overview"), 0);
+  EXPECT_EQ(store.session(id).software_version, "old");
+  // The new tables work on the upgraded file.
+  ParamStore params(store.database());
+  (void)params.save_set("after upgrade", "", {{"hold_damping", 0.3}});
+  EXPECT_EQ(params.list_sets().size(), 1u);
 }
 
 TEST(Migrations, ADatabaseFromANewerKrhrIsRefusedWithFileAndVersions) {

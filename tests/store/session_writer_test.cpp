@@ -92,6 +92,7 @@ TEST_F(SessionWriterTest, EventsAndParameterChangesAreStoredWithWhoDidThem) {
   rt::Event record;
   record.t_s = 0.75;
   record.kind = rt::EventKind::kOperatorAction;
+  record.actor = rt::Actor::kOperator;  // the control thread stamps the sender of a command
   record.set_name("record_waypoint");
   ASSERT_TRUE(events_.push(mode_change));
   ASSERT_TRUE(events_.push(fault));
@@ -134,6 +135,7 @@ TEST_F(SessionWriterTest, AParameterChangeEventIsAlsoAParamChangesRowByTheOperat
   rt::Event change;
   change.t_s = 2.5;
   change.kind = rt::EventKind::kParamChange;
+  change.actor = rt::Actor::kOperator;
   change.set_name("torque_limit");
   change.set_text("N m");
   change.old_value = 1.0;
@@ -144,7 +146,7 @@ TEST_F(SessionWriterTest, AParameterChangeEventIsAlsoAParamChangesRowByTheOperat
   const auto events = store_.events(id_);
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].kind, "param_change");
-  EXPECT_EQ(events[0].role, "operator") << "only operator commands change parameters";
+  EXPECT_EQ(events[0].role, "operator") << "the role is the one the event carries";
   EXPECT_EQ(events[0].old_value, 1.0);
   EXPECT_EQ(events[0].new_value, 0.8);
   const auto changes = store_.param_changes(id_);
