@@ -1,7 +1,8 @@
 # Tests of the server module.
 foreach(name command_parser_test operator_lease_test token_test router_test origin_policy_test
              static_files_test messages_test station_server_test slow_client_test
-             telemetry_load_test teach_test kinematics_routes_test)
+             telemetry_load_test teach_test kinematics_routes_test param_set_routes_test
+             param_restore_test)
   krhr_add_gtest(NAME ${name} SOURCES ${name}.cpp LIBS krhr_server)
 endforeach()
 krhr_add_gtest(NAME session_api_test SOURCES session_api_test.cpp LIBS krhr_server)

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include "server/net/station_server.hpp"
@@ -9,13 +10,17 @@ namespace krhr::test {
 
 inline constexpr const char* kTestToken = "test-operator-token";
 
-// The simulated station in real time with its server on a free loopback port.
+// The simulated station in real time with its server on a free loopback port. `setup` may add
+// routes before the server starts.
 struct LiveStation {
-  explicit LiveStation(server::ServerConfig config = {}) : station(default_sim_settings()) {
+  explicit LiveStation(server::ServerConfig config = {},
+                       const std::function<void(server::StationServer&)>& setup = {})
+      : station(default_sim_settings()) {
     config.port = 0;
     if (config.token.empty()) config.token = kTestToken;
     if (!config.log) config.log = [](std::string_view) {};
     server = std::make_unique<server::StationServer>(station, std::move(config));
+    if (setup) setup(*server);
     (void)station.start();
     server->start();
   }

@@ -64,6 +64,7 @@ class SessionApiTest : public ::testing::Test {
       samples_[1234].p_m[0] = 1000.0;  // a one-sample spike that every decimation must keep
       samples_[2345].p_m[1] = -1000.0;
       rt::Event change = make_event(1.0, rt::EventKind::kParamChange, "torque_limit", "N m");
+      change.actor = rt::Actor::kOperator;  // as the control thread stamps an operator's command
       change.old_value = 1.0;
       change.new_value = 0.8;
       rt::Event fault = make_event(2.0, rt::EventKind::kFault, "", "margin at the stop level");
@@ -313,7 +314,7 @@ TEST_F(SessionApiTest, BadSampleRequestsNameWhatIsWrongAndWhatIsAllowed) {
   expect_error(samples("to=inf"), 400, "to", "number of seconds");
   expect_error(samples("to=1e999"), 400, "to", "number of seconds");
   expect_error(samples("fields=p,bogus"), 400, "fields",
-               "unknown field 'bogus'; allowed: p, q, theta");
+               "unknown field 'bogus'; allowed: the groups p, q, theta");
   expect_error(samples("fields=p,,q"), 400, "fields", "empty");
   expect_error(samples("max_points=1"), 400, "max_points", "2..100000");
   expect_error(samples("max_points=100001"), 400, "max_points", "2..100000");
@@ -335,6 +336,7 @@ TEST_F(SessionApiTest, CsvExportIsStreamedWithUnitsAndRoundTripsEveryNumberExact
             "attachment; filename=\"session-" + std::to_string(old_id_) + ".csv\"");
   EXPECT_EQ(r.headers.at("Transfer-Encoding"), "chunked");
   EXPECT_EQ(r.headers.count("Content-Length"), 0u);
+  EXPECT_EQ(r.headers.at("X-Row-Count"), std::to_string(samples_.size())) << "for a progress bar";
   ASSERT_EQ(r.body.back(), '\n');
   const auto lines = split(r.body.substr(0, r.body.size() - 1), '\n');
   ASSERT_EQ(lines.size(), 1 + samples_.size());
@@ -371,6 +373,22 @@ TEST_F(SessionApiTest, CsvExportIsStreamedWithUnitsAndRoundTripsEveryNumberExact
   ASSERT_EQ(part_lines.size(), 1u + 101);
   EXPECT_EQ(part_lines[0], "t [s],mode,gripper_opening [m],gripper_offset [m]");
   EXPECT_EQ(split(part_lines[1], ',')[0], "0.5");
+  // The file is named after the session and the range.
+  EXPECT_EQ(part.headers.at("Content-Disposition"),
+            "attachment; filename=\"session-" + std::to_string(old_id_) + "_0.5-0.6s.csv\"");
+  EXPECT_EQ(part.headers.at("X-Row-Count"), "101");
+  const auto from_only = get(session_path(old_id_, "/export.csv?from=3.25&fields=p"));
+  EXPECT_EQ(from_only.headers.at("Content-Disposition"),
+            "attachment; filename=\"session-" + std::to_string(old_id_) + "_3.2-end.csv\"");
+  // Single columns may be chosen beside groups, in the order given.
+  const auto cols = get(session_path(old_id_, "/export.csv?from=1&to=1&fields=theta_4,mode,p_z"));
+  ASSERT_EQ(cols.status, 200) << cols.body;
+  const auto col_lines = split(cols.body.substr(0, cols.body.size() - 1), '\n');
+  ASSERT_EQ(col_lines.size(), 2u);
+  EXPECT_EQ(col_lines[0], "t [s],theta_4 [rad],mode,p_z [m]");
+  const auto cells = split(col_lines[1], ',');
+  EXPECT_EQ(parse_double(cells[1]), samples_[1000].theta_rad[3]);
+  EXPECT_EQ(parse_double(cells[3]), samples_[1000].p_m[2]);
 
   expect_error(get(session_path(999, "/export.csv")), 404, "id", "999");
   expect_error(get(session_path(old_id_, "/export.csv?fields=nope")), 400, "fields", "nope");

@@ -186,12 +186,17 @@ TEST(StationServer, TreatsAClientWithoutTheTokenAsAViewer) {
   WsClient c(live.port());
   ASSERT_EQ(c.connect("/ws"), 101);
   EXPECT_EQ(c.read_type("hello").value()["role"], "viewer");
-  for (const std::string name : {"estop", "take_control"}) {
+  for (const std::string name : {"take_control", "reset_fault"}) {
     const auto e = c.command(1, name);
     ASSERT_TRUE(e);
     EXPECT_EQ((*e)["code"], "not_operator") << name;
-    EXPECT_NE((*e)["message"].get<std::string>().find("not_operator"), std::string::npos);
+    EXPECT_NE((*e)["message"].get<std::string>().find("operator token"), std::string::npos)
+        << "the message says how to become the operator: " << *e;
   }
+  // STOP is open to everyone: a viewer's estop is acknowledged and stops the robot.
+  const auto stop = c.command(2, "estop");
+  ASSERT_TRUE(stop);
+  EXPECT_EQ((*stop)["type"], "ack") << *stop;
   WsClient wrong(live.port());
   ASSERT_EQ(wrong.connect("/ws?token=guess"), 101);
   EXPECT_EQ(wrong.read_type("hello").value()["role"], "viewer");

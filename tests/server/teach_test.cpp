@@ -108,7 +108,8 @@ TEST_F(Teach, RecordsPlaysSavesAndLoadsAProgram) {
   const json refused = command("play");
   ASSERT_EQ(refused["type"], "error") << refused.dump();
   EXPECT_EQ(refused["code"], "refused");
-  EXPECT_NE(refused["message"].get<std::string>().find("move_to_start"), std::string::npos);
+  EXPECT_NE(refused["message"].get<std::string>().find("move to the start"), std::string::npos)
+      << refused.dump();
 
   ASSERT_EQ(command("move_to_start")["type"], "ack");
   wait_mode("playback", 3s, true);
@@ -157,7 +158,8 @@ TEST_F(Teach, EditsWaypointsWithoutReteaching) {
   EXPECT_DOUBLE_EQ(program["waypoints"][1]["speed"].get<double>(), 0.01);
   const json bad = command("delete_waypoint", {{"index", 5}});
   EXPECT_EQ(bad["field"], "args.index");
-  EXPECT_EQ(bad["message"], "allowed: 0..1");
+  EXPECT_EQ(bad["message"],
+            "there is no waypoint 6 (index 5): the program has 2 (index 0..1)");
   const json both = command("update_waypoint", {{"index", 0}, {"blend", 0.01}});
   EXPECT_EQ(both["field"], "args.blend");
 }
