@@ -3,3 +3,4 @@ krhr_add_gtest(NAME closed_loop_test SOURCES closed_loop_test.cpp LIBS krhr_stat
 krhr_add_gtest(NAME safety_test SOURCES safety_test.cpp LIBS krhr_station krhr_alloc_counter)
 krhr_add_gtest(NAME black_box_test SOURCES black_box_test.cpp LIBS krhr_station krhr_store)
 krhr_add_gtest(NAME playback_test SOURCES playback_test.cpp LIBS krhr_station krhr_alloc_counter)
+krhr_add_gtest(NAME fault_explained_test SOURCES fault_explained_test.cpp LIBS krhr_station)

@@ -377,7 +377,8 @@ TEST_F(Playback, PlayIsRefusedAwayFromTheFirstWaypoint) {
     return apply(station_, c);
   }();
   EXPECT_EQ(r.status, CommandStatus::kRefused);
-  EXPECT_NE(std::string(r.message_view()).find("move_to_start"), std::string::npos);
+  EXPECT_NE(std::string(r.message_view()).find("move to the start"), std::string::npos)
+      << r.message_view();
   EXPECT_EQ(state().mode, Mode::kHold);
 }
 
@@ -405,11 +406,18 @@ TEST_F(Playback, ACollisionStopsTheRobotWithAFaultNamingTheWaypoint) {
   }
   ASSERT_TRUE(event);
   EXPECT_EQ(event->detail, 1u);
-  EXPECT_NE(event->text_view().find("waypoint 1"), std::string_view::npos) << event->text_view();
-  // No resume by itself after the fault reset.
+  // Waypoints are numbered from 1 for people: index 1 is "waypoint 2".
+  EXPECT_NE(event->text_view().find("towards waypoint 2"), std::string_view::npos)
+      << event->text_view();
+  // No resume by itself after the fault reset. The reset comes once the damped stop has come
+  // to rest, as an operator's would: reset while the platform still coasts (about 0.1 m/s here),
+  // hold starts from a moving pose and may pass the margin floor set at that instant.
+  station_.run_for(0.5);
   ASSERT_EQ(simple(CommandKind::kResetFault), CommandStatus::kOk);
   station_.run_for(1.0);
-  EXPECT_EQ(state().mode, Mode::kHold);
+  EXPECT_EQ(state().mode, Mode::kHold)
+      << "fault " << state().fault_code << " " << state().fault_detail.subject_view() << " "
+      << state().fault_detail.value << " / " << state().fault_detail.limit;
   EXPECT_EQ(controller().runner().state(), RunState::kIdle);
 }
 
