@@ -20,3 +20,12 @@ target_compile_definitions(krhr_bench PRIVATE KRHR_SOURCE_DIR="${PROJECT_SOURCE_
 add_executable(krhr_latency latency_check.cpp)
 target_link_libraries(krhr_latency PRIVATE krhr_station krhr_build_flags)
 target_include_directories(krhr_latency PRIVATE ${PROJECT_SOURCE_DIR})
+
+# krhr_csv_export_bench: the CSV export of a 10-minute session at 250 Hz against `sqlite3 -csv`.
+# krhr_make_session: a made-up session of any length for bench/review_bench.mjs.
+foreach(tool krhr_csv_export_bench krhr_make_session)
+  string(REPLACE "krhr_" "" source ${tool})
+  add_executable(${tool} ${source}.cpp)
+  target_link_libraries(${tool} PRIVATE krhr_store krhr_kinematics krhr_build_flags)
+  target_include_directories(${tool} PRIVATE ${PROJECT_SOURCE_DIR})
+endforeach()
