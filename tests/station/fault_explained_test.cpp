@@ -33,15 +33,6 @@ using krhr::test::set_mode;
 
 class FaultExplained : public krhr::test::SimStationTest {
  protected:
-  // Every event the control thread reported since the last call.
-  std::vector<Event> drain_events() {
-    std::vector<Event> out;
-    Event e;
-    while (station_.channels().events_for_server.pop(e))
-      out.push_back(e);
-    return out;
-  }
-
   // Applies `values` as one update (what POST /api/param-sets/{name}/load sends).
   CommandStatus update(const std::vector<std::pair<ParamId, double>>& values) {
     static std::uint64_t next = 1;

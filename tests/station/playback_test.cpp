@@ -151,13 +151,6 @@ class Playback : public krhr::test::SimStationTest {
   std::vector<CycleRecord> run_playback(double max_s) {
     return run_playback(max_s, [](int) {});
   }
-  std::vector<krhr::rt::Event> events() {
-    std::vector<krhr::rt::Event> out;
-    krhr::rt::Event e;
-    while (station_.channels().events_for_server.pop(e))
-      out.push_back(e);
-    return out;
-  }
   static double angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
     return a.angularDistance(b);
   }
@@ -211,7 +204,7 @@ TEST_F(Playback, ReachesEveryWaypointWithinLimitsSampledEveryCycle) {
     EXPECT_LT(std::abs(r.gripper - w.gripper_m), 0.5e-3) << "waypoint " << k + 1;
   }
   bool done = false;
-  for (const auto& e : events())
+  for (const auto& e : drain_events())
     done = done || e.name_view() == "playback_done";
   EXPECT_TRUE(done);
 }
@@ -313,7 +306,7 @@ TEST_F(Playback, LosingTheHeartbeatStopsJogWithinTheTimeoutAndTheStoppingTime) {
   EXPECT_LE(cycles * kDt, 0.3 + stopping_s + 0.01);
   EXPECT_GE(cycles * kDt, 0.29);
   bool deadman = false;
-  for (const auto& e : events())
+  for (const auto& e : drain_events())
     deadman = deadman || e.name_view() == "deadman";
   EXPECT_TRUE(deadman);
   station_.run_for(0.3);
@@ -401,7 +394,7 @@ TEST_F(Playback, ACollisionStopsTheRobotWithAFaultNamingTheWaypoint) {
   EXPECT_TRUE(fault == FaultCode::kCollision || fault == FaultCode::kTrackingError)
       << to_string(fault);
   std::optional<krhr::rt::Event> event;
-  for (const auto& e : events()) {
+  for (const auto& e : drain_events()) {
     if (e.kind == krhr::rt::EventKind::kFault) event = e;
   }
   ASSERT_TRUE(event);
@@ -435,7 +428,7 @@ TEST_F(Playback, JogStopsAtTheWorkspaceBoxWithoutAFault) {
   EXPECT_LT(z, box.max_m.z() - box.band_m + 1e-3);
   EXPECT_GT(z, box.max_m.z() - box.band_m - 5e-3);
   bool limited = false;
-  for (const auto& e : events())
+  for (const auto& e : drain_events())
     limited = limited || e.name_view() == "jog_limit";
   EXPECT_TRUE(limited);
   // Jogging back down is allowed at once.

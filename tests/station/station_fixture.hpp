@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <vector>
 
 #include "control/kinematics/geometry.hpp"
 #include "control/rt/station.hpp"
@@ -63,6 +64,14 @@ class SimStationTest : public ::testing::Test {
     sim().set_hand(h);
   }
   void release() { sim().set_hand(sim::HandInput{}); }
+  // Every event the control thread reported since the last call.
+  std::vector<rt::Event> drain_events() {
+    std::vector<rt::Event> out;
+    rt::Event e;
+    while (station_.channels().events_for_server.pop(e))
+      out.push_back(e);
+    return out;
+  }
 
   rt::Station station_;
 };
