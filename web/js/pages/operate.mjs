@@ -24,10 +24,10 @@ export class OperatePage {
           <div class="overlay bl" data-ref="simHint" hidden><div class="glass">
             <b>Simulation:</b> drag the platform to push it with a virtual hand (at most
             <span class="num" data-ref="handMax">30</span> N, the arrow shows the force).
-            In <b>Guide</b> it follows the hand. In <b>Hold</b> it resists only as hard as the weak
-            direct drives can (<span class="num" data-ref="torqueLimit">1.0</span> N m per motor):
-            a firm push moves it, and it springs back when you let go — unless the push takes it to a
-            safety limit (a singularity margin, a joint limit), which stops it with a fault.</div></div>
+            In <b>Guide</b> it follows the hand. In <b>Hold</b> the weak direct drives
+            (<span class="num" data-ref="torqueLimit">1.0</span> N m per motor) resist a light push (about 5 N)
+            and it springs back; a firm push (10 N and more) overpowers them and can drive the platform
+            into a singularity margin, which stops it with a fault (the banner names the margin).</div></div>
           <div class="stale-note" data-ref="stale" hidden>no connection — last known state</div>
         </div>
         <div class="stack controls">
