@@ -1,6 +1,6 @@
 // Runs one browser scenario against a fresh simulated station:
 //   node tests/browser/run.mjs <scenario> --krhr PATH [--artifacts DIR] [--web DIR] [--docs DIR]
-// Starts `krhr --sim --port 0 --db <fresh file> --duration 120`, drives Debian's chromium with
+// Starts `krhr --sim --port 0 --db <fresh file> --duration 400`, drives Debian's chromium with
 // playwright-core, saves screenshots into the artifacts folder. Exit codes: 0 passed, 1 failed,
 // 77 skipped (chromium or node_modules missing outside CI, or a server feature not there yet).
 import { existsSync, mkdirSync } from 'node:fs';
@@ -54,19 +54,22 @@ if (!existsSync(join(webRoot, 'vendor', 'three', 'build', 'three.module.js'))) {
 
 mkdirSync(artifacts, { recursive: true });
 const { run } = await import(scenarioFile);
+// The station's --duration is only a safety net (every scenario stops its station): long enough
+// for the longest scenario on a loaded machine.
+const STATION_SECONDS = 400;
 let station = null;
 let browser = null;
 let code = 0;
 const started = Date.now();
 try {
-  station = await startStation(krhr, { web });
+  station = await startStation(krhr, { web, duration: STATION_SECONDS });
   browser = await launchBrowser();
   console.log(`browser test ${scenario}: station ${station.base}, chromium ${browser.version()}`);
   await run({
     station, browser, artifacts, docs,
     // Starts another station (e.g. on the same port after stopping the first); stopped at the end.
     restartStation: async (options) => {
-      station = await startStation(krhr, { web, ...options });
+      station = await startStation(krhr, { web, duration: STATION_SECONDS, ...options });
       return station;
     },
     newPage: (options) => newPage(browser, options),

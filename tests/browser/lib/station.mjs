@@ -45,7 +45,8 @@ export async function startStation(krhr, { duration = 120, extraArgs = [], web =
       return { status: res.status, json, text };
     },
     port: Number(parsed.port),
-    async stop() {
+    // keep: leave the database (and its folder) for a station started on it next.
+    async stop({ keep = false } = {}) {
       if (child.exitCode === null) {
         child.kill('SIGTERM');
         await new Promise((resolve) => {
@@ -53,7 +54,7 @@ export async function startStation(krhr, { duration = 120, extraArgs = [], web =
           child.on('exit', () => { clearTimeout(t); resolve(); });
         });
       }
-      rmSync(dir, { recursive: true, force: true });
+      if (!keep) rmSync(dir, { recursive: true, force: true });
     },
   };
 }

@@ -1,6 +1,8 @@
 // Review: the session list shows the current (running) session, its plots draw points, moving the
 // cursor moves the 3D replay, a click pins the instant into the URL, a review link opens the same
-// instant, and CSV export of the visible range downloads a file with a header row.
+// instant exactly (readout and legend at the sample of that instant), a picked signal gets its own
+// plot and stays in the link, and CSV export of a zoomed range with chosen columns downloads a
+// file named after the session and the range, with a progress indication.
 import { readFileSync } from 'node:fs';
 import { check, note, sleep, waitFor } from '../lib/check.mjs';
 import { command, goTo, openStation, realProblems, stateOf, waitMode } from '../lib/ui.mjs';
@@ -52,35 +54,89 @@ export async function run({ station, newPage, shot }) {
       };
     });
   };
+  // Instants before, during and after the guided motion (wherever it fell in the session: a
+  // loaded machine may take long to start the browser).
+  const fractions = await page.evaluate(() => {
+    const { main } = window.krhr.pages.review;
+    const u = window.krhr.pages.review.plots.plots[0];
+    const guide = main.t.filter((_, i) => main.mode[i] === 'guide');
+    const frac = (t) => (u.valToPos(t, 'x')) / u.over.clientWidth;
+    const g0 = guide[0], g1 = guide[guide.length - 1];
+    return [0.02, frac(g0 + 0.2 * (g1 - g0)), frac(g0 + 0.45 * (g1 - g0)), frac(g0 + 0.7 * (g1 - g0)), frac(g1), 0.98];
+  });
   const positions = [];
-  for (const fx of [0.05, 0.3, 0.45, 0.6, 0.75, 0.95]) positions.push(await replayAt(fx));
+  for (const fx of fractions) positions.push(await replayAt(fx));
   const spread = Math.max(...positions.map((a) => Math.hypot(a.p[0] - positions[0].p[0], a.p[2] - positions[0].p[2])));
   check(new Set(positions.map((a) => a.text)).size > 3, 'the cursor instant follows the mouse', positions.map((a) => a.text).join(' | '));
   check(spread > 0.01, 'moving the cursor moves the 3D replay', `${(spread * 1000).toFixed(1)} mm between instants`);
   check(positions.every((a) => a.links), 'the replay draws every link of the recorded instant');
 
+  // A picked signal: any logged column, to a new plot; the choice is in the link.
+  const plotsBefore = await page.locator('#page-review .uplot').count();
+  await page.selectOption('#page-review [data-ref="signal"]', 'theta_dot_4');
+  await page.selectOption('#page-review [data-ref="signalPlot"]', '@new');
+  await page.click('#page-review [data-ref="addSignal"]');
+  await waitFor(async () => (await page.locator('#page-review .uplot').count()) === plotsBefore + 1, 'a new plot for the signal', { timeoutMs: 15000 });
+  const title = await page.textContent('#page-review .plot-title[data-plot="new1"]');
+  check(/theta_dot_4/.test(title), 'a picked signal is plotted in a new plot', title);
+  await waitFor(() => /sig=new1\.theta_dot_4/.test(decodeURIComponent(page.url())), 'the signal in the link');
+  check(true, 'the picked signal is kept in the link');
+
   // Click pins the instant into the URL; a review link opens that instant.
-  await page.mouse.click(box.x + box.width * 0.6, box.y + box.height / 2);
+  const over2 = page.locator('#page-review .uplot .u-over').first();
+  const box2 = await over2.boundingBox();
+  await page.mouse.click(box2.x + box2.width * 0.6, box2.y + box2.height / 2);
   await waitFor(() => /#review\?session=\d+&t=/.test(page.url()), 'the instant in the URL');
   const link = page.url();
-  const pinned = Number(new URL(link).hash.split('t=')[1]);
+  const pinned = Number(new URL(link).hash.split('t=')[1].split('&')[0]);
   check(link.includes(`session=${running.id}`), 'the URL names the session and the instant', new URL(link).hash);
   await shot(page, 'review');
 
+  // A deep link at an instant of our choosing, between plotted points: it opens exactly there.
+  const want = Math.round(pinned * 250) / 250 + 0.0011; // about 1 ms after a sample, not on one
+  const deep = `${station.base}/#review?session=${running.id}&t=${want.toFixed(4)}&sig=new1.theta_dot_4`;
   const { page: second } = await newPage();
-  await second.goto(link);
-  await waitFor(() => second.evaluate(() => window.krhr?.pages.review.pinnedT != null && window.krhr.pages.review.plots.pointCount > 0), 'the review link opened', { timeoutMs: 15000 });
-  const opened = await second.evaluate(() => window.krhr.pages.review.pinnedT);
-  check(Math.abs(opened - pinned) < 1e-3, 'a review link opens the same instant', `t = ${opened.toFixed(3)} s`);
+  await second.goto(deep);
+  const opened = await waitFor(() => second.evaluate(() => {
+    const r = window.krhr?.pages.review;
+    if (!r?.pinnedRow || !r.plots.pointCount) return null;
+    const u = r.plots.plots[0];
+    return { pinned: r.pinnedT, row: r.pinnedRow.t - r.main.t0, legend: u.data[0][u.legend.idx],
+             instant: document.querySelector('#page-review [data-ref="instant"]').textContent,
+             plots: r.plots.drawn.map((d) => d.key) };
+  }), 'the deep link opened', { timeoutMs: 20000 });
+  check(Math.abs(opened.pinned - want) < 1e-9, 'a deep link pins its own instant', `t = ${opened.pinned}`);
+  // The stored sample nearest to that instant, asked of the REST API directly.
+  const t0 = await second.evaluate(() => window.krhr.pages.review.main.t0);
+  const near = (await station.api('GET', `/api/sessions/${running.id}/samples?fields=p&max_points=100000&from=${t0 + want - 0.05}&to=${t0 + want + 0.05}`)).json.t
+    .map((t) => t - t0).reduce((a, t) => (Math.abs(t - want) < Math.abs(a - want) ? t : a), Infinity);
+  check(Math.abs(opened.row - near) < 1e-9, 'the readout is the stored sample nearest to that instant', `${opened.instant} for t = ${want.toFixed(4)}, nearest sample ${near.toFixed(4)}`);
+  check(opened.instant.startsWith(`t ${opened.row.toFixed(3)} s`), 'the instant shown is that sample\'s time', opened.instant);
+  check(Math.abs(opened.legend - opened.row) < 1e-9, 'the plot legends show that same sample', `legend at ${opened.legend}`);
+  check(opened.plots.includes('new1'), 'the link brings the picked signal back', opened.plots.join(', '));
   await second.context().close();
 
-  // CSV of the visible range: a header row, then numbers.
-  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#page-review [data-ref="export"]')]);
+  // Zoom by dragging, choose columns, export: the file is named after the session and the range.
+  await page.mouse.move(box2.x + box2.width * 0.2, box2.y + box2.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box2.x + box2.width * 0.5, box2.y + box2.height / 2, { steps: 5 });
+  await page.mouse.up();
+  await waitFor(() => /from=.*&to=/.test(page.url()), 'the zoom in the link');
+  await page.click('#page-review [data-ref="columnsBox"] summary');
+  for (const g of ['q', 'theta', 'theta_dot', 'torque', 'gripper', 'beta', 'margins', 'timing']) {
+    await page.uncheck(`#page-review [data-group="${g}"]`);
+  }
+  await page.click('#page-review [data-ref="columnsBox"] summary');
+  const [download] = await Promise.all([page.waitForEvent('download', { timeout: 30000 }), page.click('#page-review [data-ref="export"]')]);
+  const name = download.suggestedFilename();
+  check(new RegExp(`^session-${running.id}_\\d+\\.\\d-\\d+\\.\\ds\\.csv$`).test(name), 'the CSV is named after the session and the range', name);
   const file = await download.path();
   const lines = readFileSync(file, 'utf8').split(/\r?\n/).filter(Boolean);
-  check(lines.length > 10, 'CSV export downloads a file', `${download.suggestedFilename()}, ${lines.length} lines`);
-  check(/(^|,)"?t\b/.test(lines[0]) && /p_x/.test(lines[0]), 'the CSV starts with a header row', lines[0].slice(0, 100));
+  check(lines.length > 10, 'CSV export downloads a file', `${lines.length} lines`);
+  check(lines[0] === 't [s],p_x [m],p_y [m],p_z [m],mode,theta_dot_4 [rad/s]', 'the CSV holds the chosen columns (and the picked signal)', lines[0]);
   check(lines[1].split(',').some((v) => Number.isFinite(Number(v)) && v !== ''), 'the CSV rows hold numbers');
+  const progress = await page.textContent('#page-review [data-ref="exportText"]');
+  check(/rows/.test(progress) && progress.includes(name), 'the export shows its progress and what it wrote', progress.trim());
 
   const real = await realProblems(station, problems, note);
   check(real.length === 0, 'no console errors', real.join(' | '));

@@ -1,6 +1,8 @@
 // Teach flow: guide the simulated robot by dragging the platform in the 3D view, record three
-// waypoints (button and keyboard shortcut), move to the start hold-to-run, play them: the mode
-// goes to playback and back to hold; the saved program survives a page reload.
+// waypoints (button and keyboard shortcut), see them with their orientation, delete and move one
+// and undo both, be asked before New discards unsaved edits, be offered Move to start by Play,
+// move to the start hold-to-run, play them: the mode goes to playback and back to hold; leaving
+// the page with unsaved edits asks; the saved program survives a page reload.
 import { check, note, sleep, waitFor } from '../lib/check.mjs';
 import { goTo, openStation, realProblems, stateOf, waitMode } from '../lib/ui.mjs';
 
@@ -57,8 +59,46 @@ export async function run({ station, newPage, shot }) {
   const program = await page.evaluate(() => window.krhr.model.program);
   check(program?.waypoints?.length === 3, 'the server\'s program holds three waypoints');
 
+  // The table shows the orientation and the gripper of every waypoint.
+  const head = await page.textContent('#page-teach .wp-table thead');
+  check(['roll', 'pitch', 'yaw', 'grip'].every((w) => head.includes(w)), 'the waypoint table shows roll, pitch, yaw and the gripper', head.replace(/\s+/g, ' ').trim());
+  const cells = await page.locator('#page-teach tr[data-index="0"] td').allTextContents();
+  check(cells[0].trim() === '1' && cells.slice(4, 7).every((c) => Number.isFinite(Number(c))), 'waypoints are numbered from 1, angles in degrees', cells.slice(0, 8).join(' | '));
+
+  // Delete waypoint 2 and move waypoint 3 up: Undo takes each back exactly.
+  const taught = JSON.stringify(program.waypoints);
+  const wpsNow = () => page.evaluate(() => JSON.stringify(window.krhr.model.program.waypoints));
+  await page.click('#page-teach tr[data-index="1"] [data-act="del"]');
+  await waitFor(async () => (await waypointRows(page)) === 2, 'two waypoints after the delete');
+  const toastText = await page.textContent('#toasts');
+  check(/Waypoint 2 deleted/.test(toastText), 'the delete names the waypoint from 1', toastText.trim().slice(0, 80));
+  await page.click('#page-teach [data-ref="undo"]');
+  await waitFor(async () => (await wpsNow()) === taught, 'the deleted waypoint back');
+  check(true, 'Undo brings a deleted waypoint back, unchanged');
+  await page.click('#page-teach tr[data-index="2"] [data-act="up"]');
+  await waitFor(async () => (await wpsNow()) !== taught, 'the moved waypoint');
+  check(/Undo move waypoint 3 to 2/.test(await page.textContent('#page-teach [data-ref="undo"]')), 'the Undo button says what it takes back');
+  await page.keyboard.press('Control+z');
+  await waitFor(async () => (await wpsNow()) === taught, 'the order back');
+  check(true, 'Undo (Ctrl+Z) takes a move back');
+
+  // New with unsaved edits asks first; Cancel keeps them.
+  await page.click('#page-teach [data-ref="newProg"]');
+  await page.waitForSelector('dialog[open]');
+  check(/Unsaved changes/.test(await page.textContent('dialog[open]')), 'New with unsaved edits asks first');
+  await shot(page, 'teach-unsaved');
+  await page.click('dialog[open] [data-choice="0"]'); // Cancel
+  await sleep(300);
+  check(await waypointRows(page) === 3, 'Cancel keeps the unsaved program');
+
   await page.click('#page-teach [data-mode="hold"]');
   await waitMode(page, 'hold');
+
+  // Play away from the start offers Move to start instead of failing.
+  await page.click('#page-teach [data-ref="play"]');
+  await waitFor(() => page.evaluate(() => document.querySelector('#page-teach [data-ref="toStartBox"]').classList.contains('offer')), 'the Move to start offer');
+  check(/from waypoint 1/.test(await page.textContent('#page-teach [data-ref="toStartNote"]')), 'Play away from the start offers Move to start',
+        (await page.textContent('#page-teach [data-ref="toStartNote"]')).trim());
 
   // Move to start: hold the button until the robot is at waypoint 1.
   const start = program.waypoints[0].p;
@@ -104,6 +144,18 @@ export async function run({ station, newPage, shot }) {
   await waitFor(() => page.evaluate((n) => window.krhr.model.program?.name === n && window.krhr.model.program.saved, PROGRAM), 'program saved');
   check(true, `program "${PROGRAM}" saved`);
   await shot(page, 'teach');
+
+  // Leaving the page with unsaved edits asks (the browser's own prompt); then undo the edit.
+  await page.fill('#page-teach tr[data-index="0"] input[data-dwell]', '0.5');
+  await page.press('#page-teach tr[data-index="0"] input[data-dwell]', 'Tab');
+  await waitFor(() => page.evaluate(() => window.krhr.model.program?.saved === false), 'an unsaved edit');
+  const prompted = new Promise((resolve) => page.once('dialog', (d) => { resolve(d.type()); d.dismiss().catch(() => {}); }));
+  await page.close({ runBeforeUnload: true });
+  const kind = await Promise.race([prompted, sleep(10000).then(() => 'none')]);
+  check(kind === 'beforeunload', 'leaving the page with unsaved edits asks first', kind);
+  check(!page.isClosed(), 'dismissing the prompt keeps the page');
+  await page.click('#page-teach [data-ref="undo"]');
+  await waitFor(() => page.evaluate(() => window.krhr.model.program?.saved === true), 'the edit undone: saved again');
   await page.reload();
   await openStation(page, page.url(), { role: 'operator' });
   await goTo(page, 'teach');
