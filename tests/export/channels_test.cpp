@@ -165,6 +165,7 @@ TEST(Channels, EventsGoToTheEventsAndTheLogAndParameterChangesToParams) {
   rt::Event e;
   e.t_s = 3.5;
   e.kind = rt::EventKind::kParamChange;
+  e.actor = rt::Actor::kOperator;  // the sender of the set_param command
   e.set_name("guide_stiffness");
   e.set_text("N m/rad");
   e.old_value = 12;

@@ -23,6 +23,7 @@ rt::Event param_event(double t, const char* name, double from, double to) {
   rt::Event e;
   e.t_s = t;
   e.kind = rt::EventKind::kParamChange;
+  e.actor = rt::Actor::kOperator;  // the sender of the set_param command
   e.set_name(name);
   e.set_text("N m/rad");
   e.old_value = from;
