@@ -322,7 +322,8 @@ TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEachWhileTheLoopKe
   int errors = 0;
   int states = 0;
   std::uint64_t sent = 0;
-  for (std::uint64_t id = 1; id <= 3000 || Clock::now() - t0 < 3s; ++id) {
+  // Stops only after a whole batch (id - 1 a multiple of 50), so every reply is read and counted.
+  for (std::uint64_t id = 1; id % 50 != 1 || id <= 3000 || Clock::now() - t0 < 3s; ++id) {
     sent = id;
     json args = json::object();
     const int n = static_cast<int>(rng() % 3);
