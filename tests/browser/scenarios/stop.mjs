@@ -130,12 +130,8 @@ export async function run({ station, newPage, shot }) {
   check(/^(leg[123]_(I1|I2|I3|II)|platform_inv_cond)$/.test(stored.name) && stored.new_value < stored.old_value,
     'the stored fault event names the margin (its column) with its value and the stop level', `${stored.name} ${stored.new_value} < ${stored.old_value}`);
   check(stored.role === 'system', 'a supervisor fault is logged with role system');
-  // Back to the default levels, then the reset returns to hold (at 0.55 it would stop again).
-  for (const [name, value] of [['margin_stop', 0.2], ['margin_warn', 0.3]]) {
-    const r = await command(page, 'set_param', { name, value });
-    check(r.ok, `${name} back to ${value}`, r.message ?? '');
-  }
-  await resetFault(page);
+  // No reset at the end: the hand's push (towards 0.25 m below home) carries the platform far
+  // down during the damped stop, out of the workspace box, where hold would fault again.
 
   const real = await realProblems(station, [...problems, ...viewer.problems], note);
   check(real.length === 0, 'no console errors', real.join(' | '));
