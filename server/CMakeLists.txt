@@ -14,6 +14,8 @@ add_library(krhr_server STATIC
   api/metrics.cpp
   api/lease_gate.cpp
   api/operator_lease.cpp
+  api/param_restore.cpp
+  api/param_set_routes.cpp
   api/peer_key.cpp
   api/response_budget.cpp
   api/rest_api.cpp

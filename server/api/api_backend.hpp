@@ -56,6 +56,8 @@ class ApiBackend : public LeaseAuthority {
  public:
   [[nodiscard]] virtual rt::StateSnapshot latest_state() const = 0;
   [[nodiscard]] virtual controller::ParamSet params() const = 0;
+  // The values the station was configured with (what a reset returns to).
+  [[nodiscard]] virtual controller::ParamSet param_defaults() const = 0;
   [[nodiscard]] virtual ServerCounters counters() const = 0;
   [[nodiscard]] virtual nlohmann::json clients_json() const = 0;
   [[nodiscard]] virtual bool simulated() const = 0;
@@ -65,6 +67,9 @@ class ApiBackend : public LeaseAuthority {
   [[nodiscard]] virtual std::string_view operator_token() const = 0;
   // Sends a command to the control thread; `done` runs once, on an io thread.
   virtual void submit(controller::Command command, CommandDone done) = 0;
+  // Several parameters at once: the control thread checks the whole resulting set and applies
+  // every value of `update` or none (CommandKind::kSetParams). `done` as for submit().
+  virtual void submit_params(controller::ParamUpdate update, rt::Actor actor, CommandDone done) = 0;
 };
 
 }  // namespace krhr::server

@@ -213,7 +213,7 @@ store::EventRecord event_record(const rt::Event& e) {
   r.detail = e.detail;
   r.name = e.name_view();
   r.text = e.text_view();
-  r.role = store::to_string(store::role_of(e.kind));
+  r.role = store::to_string(store::role_of(e));
   r.old_value = finite_or_none(e.old_value);
   r.new_value = finite_or_none(e.new_value);
   return r;
@@ -226,7 +226,7 @@ store::ParamChangeRecord param_change_record(const rt::Event& e) {
   r.old_value = finite_or_none(e.old_value);
   r.new_value = finite_or_none(e.new_value);
   r.unit = e.text_view();
-  r.role = store::to_string(store::role_of(e.kind));
+  r.role = store::to_string(store::role_of(e));
   return r;
 }
 

@@ -22,12 +22,18 @@ constexpr std::string_view to_string(Role role) noexcept {
   return "system";
 }
 
-// Who did what the control thread reports. A parameter only changes by a command, and only
-// the operator's commands (WebSocket lease or REST bearer token) reach the controller.
-constexpr Role role_of(rt::EventKind kind) noexcept {
-  return kind == rt::EventKind::kOperatorAction || kind == rt::EventKind::kParamChange
-             ? Role::kOperator
-             : Role::kSystem;
+// Who did what the control thread reports: the sender of the command that caused it (the
+// control thread stamps it), else the station itself.
+constexpr Role role_of(const rt::Event& event) noexcept {
+  switch (event.actor) {
+    case rt::Actor::kOperator:
+      return Role::kOperator;
+    case rt::Actor::kViewer:
+      return Role::kViewer;
+    case rt::Actor::kSystem:
+      break;
+  }
+  return Role::kSystem;
 }
 
 }  // namespace krhr::store

@@ -5,3 +5,4 @@ krhr_add_gtest(NAME black_box_test SOURCES black_box_test.cpp LIBS krhr_station 
 krhr_add_gtest(NAME playback_test SOURCES playback_test.cpp LIBS krhr_station krhr_alloc_counter)
 krhr_add_gtest(NAME station_bus_timing_test SOURCES bus_timing_test.cpp LIBS krhr_station)
 krhr_add_gtest(NAME support_test SOURCES support_test.cpp LIBS krhr_station)
+krhr_add_gtest(NAME fault_explained_test SOURCES fault_explained_test.cpp LIBS krhr_station)

@@ -19,3 +19,5 @@ krhr_add_gtest(NAME store_sample_pages_test SOURCES sample_pages_test.cpp LIBS k
 krhr_add_gtest(NAME store_utc_time_test SOURCES utc_time_test.cpp LIBS krhr_store)
 krhr_add_gtest(NAME store_ownership_test SOURCES store_ownership_test.cpp LIBS krhr_store)
 krhr_add_gtest(NAME store_full_test SOURCES store_full_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_param_store_test SOURCES param_store_test.cpp LIBS krhr_store)
+krhr_add_gtest(NAME store_sample_overview_test SOURCES sample_overview_test.cpp LIBS krhr_store)
