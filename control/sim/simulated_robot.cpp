@@ -91,6 +91,7 @@ SimulatedRobot::SimulatedRobot(const kin::Geometry& geometry, const RobotDynamic
       dc.node_id = node;
       dc.serial_number = static_cast<std::uint32_t>(joint + 1);
       dc.rated_torque_mNm = drives.rated_torque_mNm;
+      dc.rated_torque_in_uNm = drives.rated_torque_unit == config::TorqueUnit::kMicroNm;
       dc.counts_per_turn = drives.counts_per_turn;
       dc.power_up_position_rad = parking_[static_cast<int>(joint)];
       dc.noise_seed = seed++;
@@ -156,26 +157,40 @@ std::chrono::nanoseconds SimulatedRobot::next_event_time() const noexcept {
   return std::max(next, now_);
 }
 
+void SimulatedRobot::step_mechanics() noexcept {
+  step_physics(static_cast<double>(max_step_.count()) * 1e-9);
+  const kin::Theta& th = dynamics_.theta();
+  const kin::Theta& thd = dynamics_.theta_dot();
+  for (std::size_t j = 0; j < drives_.size(); ++j)
+    drives_[j]->set_motor_state(th[static_cast<int>(j)], live_ ? thd[static_cast<int>(j)] : 0.0);
+}
+
+void SimulatedRobot::advance_timers_to(std::chrono::nanoseconds t) noexcept {
+  if (t < now_) return;
+  // Frames first, each at its own instant (also those queued for `t` itself: a caller may be
+  // waiting for them); the drives see the state of the last mechanics step.
+  for (auto& bus : buses_)
+    bus->advance_to(t);
+  const auto dt = t - now_;
+  now_ = t;
+  if (dt.count() == 0) return;
+  for (auto& d : drives_)
+    d->advance_time(dt);
+}
+
 void SimulatedRobot::advance_to(std::chrono::nanoseconds t) noexcept {
   if (t < now_) return;
-  // Runs at least once: frames queued for now start now (the caller may be waiting for them).
   do {
+    // The mechanics integrate in whole steps (one control period); the buses and the drives'
+    // timers follow every instant, so a host that waits in small slices costs no extra physics
+    // and sees the same robot. The torque the drives applied during a step acts over it
+    // (zero-order hold).
     const std::chrono::nanoseconds step_end = physics_time_ + max_step_;
     const std::chrono::nanoseconds target = std::min(t, step_end);
-    // Frames first, each at its own instant; the drives see the state of the last step.
-    for (auto& bus : buses_)
-      bus->advance_to(target);
-    now_ = target;
+    advance_timers_to(target);
     if (target < step_end) break;
-    // The torque the drives applied during the step acts over it (zero-order hold).
-    step_physics(static_cast<double>(max_step_.count()) * 1e-9);
+    step_mechanics();
     physics_time_ = step_end;
-    const kin::Theta& th = dynamics_.theta();
-    const kin::Theta& thd = dynamics_.theta_dot();
-    for (std::size_t j = 0; j < drives_.size(); ++j) {
-      drives_[j]->set_motor_state(th[static_cast<int>(j)], live_ ? thd[static_cast<int>(j)] : 0.0);
-      drives_[j]->advance_time(max_step_);
-    }
   } while (now_ < t);
 }
 
