@@ -86,7 +86,7 @@ export async function holdingEpos4(binary, { repoRoot, dir, defer }, name) {
   const net = await epos4Network();
   defer(() => net.close());
   const station = await startHoldingStation(binary, net, {
-    repoRoot, dir, name, rateHz: NODE_CANOPEN_RATE_HZ, drives: { rated_torque_unit: 'uNm' },
+    repoRoot, dir, name, rateHz: NODE_CANOPEN_RATE_HZ, drives: { tpdo2_every: 1, rated_torque_unit: 'uNm' },
   });
   defer(() => station.stop('SIGKILL'));
   await waitFor(() => net.devices.every((d) => d.state === STATES.ENABLED), 'every drive enabled (hold)', { timeoutMs: 30000 });

@@ -17,8 +17,8 @@ export function stallTolerant(rateHz) {
       heartbeat_loss_periods: (SUPERVISION_S * 1000) / 50,
       max_missed_cycles: Math.min(1000, SUPERVISION_S * rateHz), // 1000 at most: 1 s at 1 kHz
       // The UDP round trip through another process: the host waits this much longer than the
-      // plan's deadline on the wire (515 us at the default plan), 965 us in all at 1 kHz.
-      tunnel_delay_us: Math.round(0.45e6 / rateHz),
+      // plan's deadline on the wire (515 us at the default plan), 0.8 of the period in all.
+      tunnel_delay_us: Math.round(0.8e6 / rateHz) - 515,
       sdo_timeout_ms: 5000,
       mode_timeout_ms: 5000,
       boot_timeout_ms: 10000,
@@ -31,6 +31,10 @@ export function stallTolerant(rateHz) {
 // keeps up with 250 Hz (the rate the tests against it use), not with 1 kHz (see the figures the
 // tests print). krhr against krhr (sim-drives) runs at 1 kHz.
 export const NODE_CANOPEN_RATE_HZ = 250;
+
+// The EPOS4-like devices (epos4_device.mjs) have no SYNC start value 0x1801:06, so krhr cannot
+// stagger their TPDO2 and refuses the default tpdo2_every 5 at bring-up (naming 0x1801:06):
+// their configurations send TPDO2 on every SYNC (tpdo2_every: 1), which the plan fits at 250 Hz.
 
 export function writeConfig(repoRoot, dir, name, sections) {
   const base = JSON.parse(readFileSync(join(repoRoot, 'config', 'robot.json'), 'utf8'));

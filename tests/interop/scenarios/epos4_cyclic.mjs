@@ -25,7 +25,7 @@ function figures(output) {
 export async function run({ krhr, repoRoot, dir, defer }) {
   const net = await epos4Network();
   defer(() => net.close());
-  const epos4 = { repoRoot, dir, rateHz: NODE_CANOPEN_RATE_HZ, drives: { rated_torque_unit: 'uNm' } };
+  const epos4 = { repoRoot, dir, rateHz: NODE_CANOPEN_RATE_HZ, drives: { tpdo2_every: 1, rated_torque_unit: 'uNm' } };
   const station = await startHoldingStation(krhr, net, { ...epos4, name: 'first' });
   defer(() => station.stop('SIGKILL'));
   const out = station.output();

@@ -10,7 +10,7 @@ export async function run({ krhr, repoRoot, dir, defer }) {
   // node 1 on can1 refuses the TPDO1 mapping entry (as a drive that cannot map it would).
   net.devices[3].abortSdo(0x1a00, 1, 0x06040041);
   const tolerant = stallTolerant(NODE_CANOPEN_RATE_HZ);
-  const config = writeConfig(repoRoot, dir, 'abort.json', { drives: { ...tolerant.drives, rated_torque_unit: 'uNm' } });
+  const config = writeConfig(repoRoot, dir, 'abort.json', { drives: { ...tolerant.drives, tpdo2_every: 1, rated_torque_unit: 'uNm' } });
   const p = await startOnTunnels(krhr, net, (can) => ['--can', can, '--config', config, '--allow-non-rt', '--port', '0',
     '--db', `${dir}/abort.db`]);
   defer(() => p.stop('SIGKILL'));

@@ -17,7 +17,7 @@ async function againstNodeCanopen(krhr, repoRoot, dir, defer) {
   const net = await epos4Network();
   defer(() => net.close());
   const tolerant = stallTolerant(NODE_CANOPEN_RATE_HZ);
-  const config = writeConfig(repoRoot, dir, 'scan.json', { drives: { ...tolerant.drives, rated_torque_unit: 'uNm' } });
+  const config = writeConfig(repoRoot, dir, 'scan.json', { drives: { ...tolerant.drives, tpdo2_every: 1, rated_torque_unit: 'uNm' } });
   net.devices[7].raiseError(0x4210, { register: 0x09, fault: false }); // an old warning: in 0x1003
   net.devices[7].raiseError(0x3220, { register: 0x05, fault: false });
 
@@ -34,7 +34,7 @@ async function againstNodeCanopen(krhr, repoRoot, dir, defer) {
   // A plan that lacks node 3 on can0 and expects a node 4 on can1 that is not there.
   const plan = [{ name: 'can0', nodes: [1, 2] }, { name: 'can1', nodes: [1, 2, 3, 4] }, { name: 'can2', nodes: [1, 2, 3] }];
   const other = writeConfig(repoRoot, dir, 'other.json', {
-    drives: { ...tolerant.drives, rated_torque_unit: 'mNm', buses: plan, position_reference: 'homing' },
+    drives: { ...tolerant.drives, tpdo2_every: 1, rated_torque_unit: 'mNm', buses: plan, position_reference: 'homing' },
   });
   const odd = await tool(krhr, net, (can) => ['scan', '--can', can, '--config', other]);
   check(odd.code === 1, 'scan with a plan that expects a missing node: exit 1', `exit ${odd.code}`);
