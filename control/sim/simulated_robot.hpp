@@ -29,9 +29,9 @@ struct HandInput {
 // The whole simulated robot as the host sees it: one VirtualBus per bus of the drive plan, a
 // simulated CiA 402 drive per joint on it, and the rigid-body dynamics they drive. Simulated time
 // belongs to this object: advance_to() runs the buses event by event (every frame at its exact
-// bit time, the drives reacting when a frame's last bit is on the wire), and at every multiple
-// of step() integrates the physics one step and runs the drives' timers (heartbeats, SDO
-// timeouts, fault reaction). The drives sample the motor state of the latest physics step.
+// bit time, the drives reacting when a frame's last bit is on the wire) and the drives' timers
+// (heartbeats, SDO timeouts, fault reaction), and at every multiple of step() integrates the
+// physics one step. The drives sample the motor state of the latest physics step.
 // The host ports advance time while the host waits on them (an SDO answer, a heartbeat, a
 // feedback deadline), jumping from bus event to bus event, exactly as time passes on a real bus.
 //
