@@ -29,7 +29,7 @@ struct LoggerOptions {
   std::uint64_t min_free_bytes = 64ULL << 20;  // below: old sessions go, then logging stops
   std::uint64_t max_db_bytes = 0;              // the database's size cap (0 = none)
   // Where logging stopped/resumed is told, one line each (the station: standard error).
-  std::function<void(const std::string&)> notice;
+  std::function<void(const std::string&)> notice = {};
 };
 
 // The session of one run of the station: opened (the file checked first; a crashed

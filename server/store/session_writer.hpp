@@ -35,7 +35,7 @@ struct WriterOptions {
   std::uint64_t min_free_bytes = 64ULL << 20;
   std::uint64_t max_db_bytes = 0;  // the database's size cap (0 = none); reaching it = full
   // Told (on the writer thread) when logging stops and when it resumes, one line each.
-  std::function<void(const std::string&)> notice;
+  std::function<void(const std::string&)> notice = {};
 };
 
 // How far above the watermark the room must be before logging restarts.
