@@ -98,31 +98,27 @@ TEST(Migrations, TheVersionBeforeTheLatestIsUpgraded) {
     Database db(file);
     ASSERT_EQ(migrate(db, builtin_migrations().first(static_cast<std::size_t>(previous))),
               previous);
-    // Version 3 had programs without blend radii.
-    ASSERT_EQ(previous, 3) << "update this test's data for the migration before the latest";
+    // Version 4 had sessions without samples_lost and end_detail.
+    ASSERT_EQ(previous, 4) << "update this test's data for the migration before the latest";
     db.exec(
-        "INSERT INTO programs (id, name, created_at, updated_at) VALUES (4, 'taught',"
-        " '2024-01-01T00:00:00.000Z', '2024-01-01T00:00:00.000Z');"
-        "INSERT INTO waypoints (program_id, idx, p_x, p_y, p_z, q_w, q_x, q_y, q_z,"
-        " gripper_opening, dwell_s, speed_m_s) VALUES (4, 0, 0.01, 0.02, 0.3, 1, 0, 0, 0, 0.03,"
-        " 0.5, 0.05), (4, 1, 0.04, 0.02, 0.3, 1, 0, 0, 0, 0.02, 0, NULL)");
+        "INSERT INTO sessions (id, started_at, ended_at, end_reason, software_version,"
+        " sample_rate_hz, sample_count) VALUES (7, '2024-01-01T00:00:00.000Z',"
+        " '2024-01-01T00:01:00.000Z', 'stopped', '0.0.9', 1000, 0)");
   }
   SessionStore store(file);
   EXPECT_EQ(store.database().query_int("PRAGMA user_version"), supported_schema_version());
   EXPECT_EQ(store.database().query_int("SELECT COUNT(*) FROM pragma_foreign_key_check"), 0);
-  const Program old = store.load_program("taught");
-  ASSERT_EQ(old.waypoints.size(), 2u);
-  EXPECT_EQ(old.waypoints[0].p_m[1], 0.02);
-  EXPECT_EQ(old.waypoints[0].speed_m_s, 0.05);
-  EXPECT_EQ(old.waypoints[1].speed_m_s, std::nullopt);
-  EXPECT_EQ(old.waypoints[0].blend_m, std::nullopt) << "upgraded waypoints stop at their pose";
-  EXPECT_EQ(old.waypoints[1].blend_m, std::nullopt);
-  Program blended = old;
-  blended.waypoints[1].blend_m = 0.01;
-  store.save_program("taught", blended.waypoints);
-  EXPECT_EQ(store.load_program("taught").waypoints[1].blend_m, 0.01);
-  EXPECT_THROW(store.database().exec("UPDATE waypoints SET blend_m = -1"), StoreError)
-      << "the CHECK of the new column holds";
+  const SessionDetails old = store.session(7);
+  EXPECT_EQ(old.end_reason, EndReason::kStopped);
+  EXPECT_EQ(old.samples_lost, 0) << "an upgraded session lost nothing that it knows of";
+  EXPECT_EQ(old.end_detail, "");
+  const std::int64_t id = store.begin_session("v", "{}", 1000);
+  store.end_session(id, EndReason::kStopped, "logging stopped 1 time(s)", 12);
+  const SessionDetails now = store.session(id);
+  EXPECT_EQ(now.samples_lost, 12);
+  EXPECT_EQ(now.end_detail, "logging stopped 1 time(s)");
+  EXPECT_THROW(store.database().exec("UPDATE sessions SET end_detail = NULL"), StoreError)
+      << "the new column is NOT NULL";
 }
 
 TEST(Migrations, ADatabaseFromANewerKrhrIsRefusedWithFileAndVersions) {
