@@ -263,7 +263,7 @@ TEST_F(SessionApiTest, EventsComeInPagesWithACursorInTimeOrder) {
 }
 
 TEST_F(SessionApiTest, LargeResponsesAreSentInPieces) {
-  // 4000 rows of every column: 4000 x 59 numbers = 236 000, under the 400 000 cap.
+  // 4000 rows of every column: about 4000 x 57 numbers = 228 000, under the 400 000 cap.
   const auto all = get(session_path(old_id_, "/samples?max_points=100000"));
   ASSERT_EQ(all.status, 200) << all.body.substr(0, 300);
   EXPECT_EQ(all.json()["t"].size(), 4000u);
@@ -276,10 +276,17 @@ class SessionApiCapTest : public SessionApiTest {
 };
 
 TEST_F(SessionApiCapTest, ASamplesResponseHoldsAtMostItsCapAndSaysWhatFits) {
-  // 4000 rows x 59 numbers: refused before the rows are read, saying how many points fit.
+  // The numbers of one row of every field, counted in a response small enough to fit: t, each
+  // column, and the mode.
+  const json two = get(session_path(old_id_, "/samples?max_points=2")).json();
+  const std::size_t per_row = 1 + two["columns"].size() + (two.contains("mode") ? 1 : 0);
+  ASSERT_GT(per_row, 40u);
+  // 4000 rows of them: refused before the rows are read, saying how many points fit.
   expect_error(get(session_path(old_id_, "/samples?max_points=100000")), 400, "max_points",
-               "4000 rows of 59 numbers are more than the 10000 one response may hold: ask for "
-               "fewer points or fields (at most 169 points with these)");
+               "4000 rows of " + std::to_string(per_row) +
+                   " numbers are more than the 10000 one response may hold: ask for fewer points "
+                   "or fields (at most " +
+                   std::to_string(10000 / per_row) + " points with these)");
   // 2000 points of p (and t): 8000 numbers.
   const auto fits = get(session_path(old_id_, "/samples?fields=p&max_points=2000"));
   ASSERT_EQ(fits.status, 200) << fits.body.substr(0, 300);
