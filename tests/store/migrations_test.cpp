@@ -125,6 +125,36 @@ TEST(Migrations, AVersion3DatabaseGetsBlendRadii) {
       << "the CHECK of the new column holds";
 }
 
+TEST(Migrations, AVersion4DatabaseGetsTheLoggingOutcome) {
+  test::TempFolder folder;
+  const auto file = folder.file("previous.db");
+  const int previous = 4;
+  {
+    Database db(file);
+    ASSERT_EQ(migrate(db, builtin_migrations().first(static_cast<std::size_t>(previous))),
+              previous);
+    // Version 4 had sessions without samples_lost and end_detail.
+    db.exec(
+        "INSERT INTO sessions (id, started_at, ended_at, end_reason, software_version,"
+        " sample_rate_hz, sample_count) VALUES (7, '2024-01-01T00:00:00.000Z',"
+        " '2024-01-01T00:01:00.000Z', 'stopped', '0.0.9', 1000, 0)");
+  }
+  SessionStore store(file);
+  EXPECT_EQ(store.database().query_int("PRAGMA user_version"), supported_schema_version());
+  EXPECT_EQ(store.database().query_int("SELECT COUNT(*) FROM pragma_foreign_key_check"), 0);
+  const SessionDetails old = store.session(7);
+  EXPECT_EQ(old.end_reason, EndReason::kStopped);
+  EXPECT_EQ(old.samples_lost, 0) << "an upgraded session lost nothing that it knows of";
+  EXPECT_EQ(old.end_detail, "");
+  const std::int64_t id = store.begin_session("v", "{}", 1000);
+  store.end_session(id, EndReason::kStopped, "logging stopped 1 time(s)", 12);
+  const SessionDetails now = store.session(id);
+  EXPECT_EQ(now.samples_lost, 12);
+  EXPECT_EQ(now.end_detail, "logging stopped 1 time(s)");
+  EXPECT_THROW(store.database().exec("UPDATE sessions SET end_detail = NULL"), StoreError)
+      << "the new column is NOT NULL";
+}
+
 TEST(Migrations, TheVersionBeforeTheLatestIsUpgraded) {
   test::TempFolder folder;
   const auto file = folder.file("previous.db");
