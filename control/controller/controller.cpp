@@ -329,10 +329,12 @@ void Controller::set_params(const Command& c, double t_s, CommandResult& r,
   }
   char reason[sizeof r.message - 60];
   if (status_.mode != Mode::kDisabled) {
-    const ParamId low = first_unsupported(support_floors(support_need_Nm_), next, reason, sizeof reason);
+    const ParamId low =
+        first_unsupported(support_floors(support_need_Nm_), next, reason, sizeof reason);
     if (low < ParamId::kCount) {
       char text[sizeof r.message];
-      std::snprintf(text, sizeof text, "refused while the drives are enabled: %s; nothing was changed", reason);
+      std::snprintf(text, sizeof text,
+                    "refused while the drives are enabled: %s; nothing was changed", reason);
       r.set(CommandStatus::kRefused, param_info(low).name, text);
       return;
     }

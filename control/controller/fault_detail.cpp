@@ -115,11 +115,11 @@ std::size_t describe_fault(FaultCode code, const FaultDetail& d, std::span<char>
       if (m == 0) break;
       if (d.emcy_code == 0) return written(motor_words(m, text, size), out);
       // Joints are named th_<leg><joint> in the configuration and on the drives' labels.
-      return written(std::snprintf(text, size, "joint th_%d%d (motor %d), EMCY 0x%04X %.*s",
-                                   (m - 1) / 3 + 1, (m - 1) % 3 + 1, m,
-                                   static_cast<unsigned>(d.emcy_code),
-                                   static_cast<int>(d.emcy_text.size()), d.emcy_text.data()),
-                     out);
+      return written(
+          std::snprintf(text, size, "joint th_%d%d (motor %d), EMCY 0x%04X %.*s", (m - 1) / 3 + 1,
+                        (m - 1) % 3 + 1, m, static_cast<unsigned>(d.emcy_code),
+                        static_cast<int>(d.emcy_text.size()), d.emcy_text.data()),
+          out);
     }
     default:
       break;

@@ -10,7 +10,9 @@
 
 #include "server/api/command_parser.hpp"
 #include "server/api/json_depth.hpp"
+#include "server/api/lease_gate.hpp"
 #include "server/api/rest_api.hpp"
+#include "server/api/token.hpp"
 #include "server/store/param_store.hpp"
 #include "server/store/session_store.hpp"
 
@@ -41,7 +43,7 @@ HttpResponse failure_response(const HttpRequest& req, const Failure& f) {
 // The one check of every write here: the operator's bearer token, as PUT /api/params.
 std::optional<Failure> authorize_write(const HttpRequest& req, const ApiBackend& backend,
                                        std::string_view what) {
-  switch (check_bearer(req, backend)) {
+  switch (check_bearer(req, backend.operator_token())) {
     case BearerCheck::kMissing:
       return Failure{http::status::unauthorized, "unauthorized", "",
                      std::string(what) + " needs Authorization: Bearer <operator token>"};
@@ -322,8 +324,9 @@ class Routes : public std::enable_shared_from_this<Routes> {
   }
 
   void load(const HttpRequest& req, const PathParams& params, Reply reply) {
-    if (auto e = authorize_write(req, *o_.backend, "loading a parameter set")) {
-      return reply(failure_response(req, *e));
+    // It changes the robot's behaviour: the operator lease too, as PUT /api/params.
+    if (auto refused = refuse_without_lease(req, *o_.backend, "loading a parameter set")) {
+      return reply(std::move(*refused));
     }
     const std::string name = params.front().second;
     auto head = std::make_shared<HttpRequest>(req.method(), req.target(), req.version());
@@ -352,8 +355,9 @@ class Routes : public std::enable_shared_from_this<Routes> {
   }
 
   void reset(const HttpRequest& req, const PathParams&, Reply reply) {
-    if (auto e = authorize_write(req, *o_.backend, "resetting parameters")) {
-      return reply(failure_response(req, *e));
+    // It changes the robot's behaviour: the operator lease too, as PUT /api/params.
+    if (auto refused = refuse_without_lease(req, *o_.backend, "resetting parameters")) {
+      return reply(std::move(*refused));
     }
     Failure error;
     const auto body = parse_object(req, R"({"names"?: [parameter, ...]})", error);

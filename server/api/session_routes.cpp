@@ -641,8 +641,8 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
     const bool with_mode = includes_text_fields(fields);
     // Every row carries t and one number per column (the mode counts as one).
     std::size_t columns = 1 + (with_mode ? 1 : 0);
-    for (const store::FieldGroup* g : store::resolve_field_groups(fields))
-      columns += g->is_text ? 0 : g->columns.size();
+    for (const store::FieldColumn* c : store::resolve_columns(fields))
+      columns += c->unit.empty() ? 0 : 1;  // groups and single columns alike; text is the mode
     auto ticket = admit_heavy(req, reply);
     if (!ticket) return;
     serve(req, reply,

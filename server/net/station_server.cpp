@@ -228,9 +228,10 @@ std::string StationServer::on_ws_open(const std::shared_ptr<WebSocketSession>& s
     log("operator lease to client " + std::to_string(s->id()) + " (" + s->remote() + ")");
   // Posted: it follows the hello.
   s->send(std::make_shared<const std::string>(teach_->program_message()));
-  const json sim = simulated_ ? json{{"hand_max_force_N", station_.settings().physics.hand_max_force_N},
-                                     {"hand_max_torque_Nm", station_.settings().physics.hand_max_torque_Nm}}
-                              : json(nullptr);
+  const json sim =
+      simulated_ ? json{{"hand_max_force_N", station_.settings().physics.hand_max_force_N},
+                        {"hand_max_torque_Nm", station_.settings().physics.hand_max_torque_Nm}}
+                 : json(nullptr);
   return encode_hello(role, robot_json_, params, param_defaults_, simulated_, sim, lease_key);
 }
 

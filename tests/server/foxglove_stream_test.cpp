@@ -33,9 +33,7 @@ struct MessageData {
 class FoxgloveClient {
  public:
   explicit FoxgloveClient(unsigned short port) : ws(port) {
-    ws.stream().set_option(websocket::stream_base::decorator([](websocket::request_type& req) {
-      req.set(http::field::sec_websocket_protocol, "foxglove.websocket.v1");
-    }));
+    ws.request_headers.emplace_back("Sec-WebSocket-Protocol", "foxglove.websocket.v1");
   }
   int connect() { return ws.connect("/foxglove"); }
 

@@ -167,7 +167,12 @@ TEST(OperatorToken, GuessesOverRestAreSlowedWith429AndRetryAfter) {
   GuardedStation quick(std::chrono::milliseconds(200));
   for (int i = 0; i < 3; ++i)
     EXPECT_EQ(put_param(quick.live.port(), "guess").status, 403);
-  EXPECT_TRUE(eventually([&] { return put_param(quick.live.port(), kTestToken).status == 200; }));
+  // Once the wait is over the right token is taken again: the write goes on to the lease check
+  // (409 not_operator: nobody here holds the lease), no longer 429.
+  EXPECT_TRUE(eventually([&] {
+    const HttpResult r = put_param(quick.live.port(), kTestToken);
+    return r.status == 409 && r.json()["error"] == "not_operator";
+  }));
 }
 
 }  // namespace

@@ -39,7 +39,8 @@ TEST(ParamRestore, UnknownNamesAndRefusedValuesKeepTheConfiguration) {
   EXPECT_EQ(r.values[ParamId::kHoldDamping], 0.4);
   EXPECT_EQ(r.restored, 1);
   std::string all;
-  for (const auto& l : r.lines) all += l + "\n";
+  for (const auto& l : r.lines)
+    all += l + "\n";
   EXPECT_NE(all.find("removed_param: not a parameter"), std::string::npos) << all;
   EXPECT_NE(all.find("torque_limit: stored value 7 refused"), std::string::npos) << all;
   EXPECT_NE(all.find("margin_stop: stored value 0.35 refused"), std::string::npos) << all;

@@ -40,8 +40,16 @@ class ParamSetRoutes : public ::testing::Test {
       };
       server::add_param_set_routes(s.router_for_setup(), std::move(o));
     });
+    // Loading and resetting change the robot's behaviour: they need the operator lease, which
+    // this client holds; every write presents its key.
+    holder_ = std::make_unique<WsClient>(live_->port());
+    ASSERT_EQ(holder_->connect(live_->operator_path()), 101);
+    const auto hello = holder_->read_type("hello");
+    ASSERT_TRUE(hello);
+    lease_ = (*hello)["lease"].get<std::string>();
   }
   void TearDown() override {
+    holder_.reset();
     live_.reset();
     api_.reset();
   }
@@ -50,9 +58,10 @@ class ParamSetRoutes : public ::testing::Test {
     return http_request(live_->port(), http::verb::get, target);
   }
   HttpResult send(http::verb verb, const std::string& target, const json& body = nullptr,
-                  bool token = true) {
+                  bool token = true, bool lease = true) {
     std::map<std::string, std::string> headers;
     if (token) headers["Authorization"] = std::string("Bearer ") + kTestToken;
+    if (lease) headers["X-Krhr-Lease"] = lease_;
     return http_request(live_->port(), verb, target, body.is_null() ? "" : body.dump(), headers);
   }
   double live(const std::string& name) {
@@ -71,6 +80,8 @@ class ParamSetRoutes : public ::testing::Test {
   std::filesystem::path db_;
   std::unique_ptr<server::SessionApi> api_;
   std::unique_ptr<LiveStation> live_;
+  std::unique_ptr<WsClient> holder_;
+  std::string lease_;
   std::mutex mutex_;
   std::vector<std::string> actions_;
 };
@@ -91,17 +102,18 @@ TEST_F(ParamSetRoutes, ASetIsSavedLoadedAllOrNothingResetAndDeleted) {
 
   // Given values (PUT on the collection, the name in the body): both margin levels move
   // together, which single changes in this order could not do (stop must stay below warn).
-  const json firm = {{"name", "firm"},
-                     {"notes", "stiffer hold, higher margins"},
-                     {"values", {{"hold_stiffness", 80}, {"margin_warn", 0.4}, {"margin_stop", 0.35}}}};
+  const json firm = {
+      {"name", "firm"},
+      {"notes", "stiffer hold, higher margins"},
+      {"values", {{"hold_stiffness", 80}, {"margin_warn", 0.4}, {"margin_stop", 0.35}}}};
   const auto saved = send(http::verb::put, "/api/param-sets", firm);
   ASSERT_EQ(saved.status, 201) << saved.body;
   EXPECT_EQ(saved.json()["notes"], "stiffer hold, higher margins");
   EXPECT_EQ(send(http::verb::put, "/api/param-sets", firm).status, 200) << "saved again: replaced";
 
   // Checked like single changes: a value out of range, an unknown name; nothing is saved.
-  const auto bad = send(http::verb::put, "/api/param-sets/bad",
-                        {{"values", {{"hold_stiffness", 500}}}});
+  const auto bad =
+      send(http::verb::put, "/api/param-sets/bad", {{"values", {{"hold_stiffness", 500}}}});
   EXPECT_EQ(bad.status, 400);
   EXPECT_EQ(bad.json()["field"], "values.hold_stiffness");
   EXPECT_NE(bad.json()["message"].get<std::string>().find("must be in"), std::string::npos);
@@ -110,6 +122,11 @@ TEST_F(ParamSetRoutes, ASetIsSavedLoadedAllOrNothingResetAndDeleted) {
   EXPECT_EQ(send(http::verb::put, "/api/param-sets/a%2Fb", json::object()).status, 400);
   EXPECT_EQ(get("/api/param-sets").json()["sets"].size(), 2u);
 
+  // Loading needs the lease as well as the token (saving a set does not move the robot).
+  const auto no_lease = send(http::verb::post, "/api/param-sets/firm/load", nullptr, true, false);
+  EXPECT_EQ(no_lease.status, 409) << no_lease.body;
+  EXPECT_EQ(no_lease.json()["error"], "not_operator");
+  EXPECT_EQ(live("hold_stiffness"), 60.0) << "a refused load changes nothing";
   // Loading applies every value at once.
   const auto loaded = send(http::verb::post, "/api/param-sets/firm/load");
   ASSERT_EQ(loaded.status, 200) << loaded.body;

@@ -294,6 +294,13 @@ TEST_F(SessionApiCapTest, ASamplesResponseHoldsAtMostItsCapAndSaysWhatFits) {
   EXPECT_LE(fits.json()["t"].size(), 2000u);
   // A short range needs few rows whatever max_points says.
   EXPECT_EQ(get(session_path(old_id_, "/samples?from=1&to=1.05&max_points=100000")).status, 200);
+  // Single columns count one number each, beside whole groups: 2000 x (t + 3 + 1) = 10000 fits.
+  const auto single = get(session_path(old_id_, "/samples?fields=p,theta_4&max_points=2000"));
+  ASSERT_EQ(single.status, 200) << single.body.substr(0, 300);
+  EXPECT_EQ(single.json()["columns"].size(), 4u);
+  EXPECT_EQ(single.json()["columns"][3]["name"], "theta_4");
+  expect_error(get(session_path(old_id_, "/samples?fields=p,theta_4,theta_5&max_points=2000")), 400,
+               "max_points", "2000 rows of 6 numbers");
 }
 
 TEST_F(SessionApiTest, SamplesAtFullRateAreTheStoredValues) {

@@ -176,8 +176,7 @@ TEST_F(Teach, EditsWaypointsWithoutReteaching) {
   EXPECT_DOUBLE_EQ(program["waypoints"][1]["speed"].get<double>(), 0.01);
   const json bad = command("delete_waypoint", {{"index", 5}});
   EXPECT_EQ(bad["field"], "args.index");
-  EXPECT_EQ(bad["message"],
-            "there is no waypoint 6 (index 5): the program has 2 (index 0..1)");
+  EXPECT_EQ(bad["message"], "there is no waypoint 6 (index 5): the program has 2 (index 0..1)");
   const json both = command("update_waypoint", {{"index", 0}, {"blend", 0.01}});
   EXPECT_EQ(both["field"], "args.blend");
 }

@@ -129,8 +129,6 @@ class WsClient {
   websocket::stream<beast::tcp_stream>& stream() { return ws_; }
   net::io_context& context() { return ioc_; }
 
-  [[nodiscard]] const websocket::response_type& response() const { return response_; }
-
   std::vector<nlohmann::json> events;  // events seen while waiting for replies
   // Set before connect(): the local address to connect from (any of 127.0.0.0/8 on Linux),
   // and extra headers of the upgrade request.

@@ -72,8 +72,8 @@ TEST_F(ParamStoreTest, TheWriterKeepsTheLastValueOfEveryChangedParameterAcrossSe
 }
 
 TEST_F(ParamStoreTest, SetsAreCreatedReplacedWholeListedAndDeleted) {
-  const auto [created, is_new] =
-      params_.save_set("soft", "for beginners", {{"guide_damping_linear", 12}, {"hold_damping", 0.2}});
+  const auto [created, is_new] = params_.save_set(
+      "soft", "for beginners", {{"guide_damping_linear", 12}, {"hold_damping", 0.2}});
   EXPECT_TRUE(is_new);
   EXPECT_EQ(created.values.size(), 2u);
   EXPECT_EQ(created.notes, "for beginners");

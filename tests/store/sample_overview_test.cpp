@@ -115,7 +115,8 @@ TEST_F(SampleOverviewTest, ARangeReadsItsEdgesRowByRowAndKeepsEverySpike) {
   const auto samples = samples_256hz(60 * 256);
   test::write_session_data(store_.path(), id_, samples);
   const double from = 3.1, to = 47.7;  // not on bucket edges
-  const SampleSeries fast = store_.samples(id_, from, to, std::vector<std::string>{"p", "mode"}, 100);
+  const SampleSeries fast =
+      store_.samples(id_, from, to, std::vector<std::string>{"p", "mode"}, 100);
   std::size_t in_range = 0;
   double lo = kInf, hi = -kInf;
   for (const rt::Sample& s : samples) {

@@ -149,8 +149,11 @@ try {
   check((await hello(op))?.role === 'operator', 'WSS with the token in the subprotocol: operator');
   op.ws.send(JSON.stringify({ type: 'command', id: 1, name: 'gripper', args: { action: 'open' } }));
   check(await eventually(() => op.messages.some((m) => m.type === 'ack' && m.id === 1), 30000), 'a command over WSS is acknowledged');
-  const put = await request(`${base}/api/params/hold_damping`, { method: 'PUT', headers: { Authorization: `Bearer ${token}`, 'Content-Type': 'application/json' }, body: '{"value": 0.3}' });
-  check(put.status === 200, 'HTTPS PUT with the bearer token', put.text);
+  // A REST write that changes the robot presents the token and the operator lease's key (from
+  // the hello of the client that holds it).
+  const lease = (await hello(op)).lease;
+  const put = await request(`${base}/api/params/hold_damping`, { method: 'PUT', headers: { Authorization: `Bearer ${token}`, 'X-Krhr-Lease': lease, 'Content-Type': 'application/json' }, body: '{"value": 0.3}' });
+  check(put.status === 200, 'HTTPS PUT with the bearer token and the lease', put.text);
 
   // --- telemetry over WSS ---
   const countStates = () => op.messages.filter((m) => m.type === 'state').length;
