@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <regex>
+#include <cstdlib>
 #include <thread>
 
 #include "server/store/sample_columns.hpp"
@@ -43,10 +43,10 @@ std::vector<std::string> station_args(const std::filesystem::path& db, double du
 
 // The port in "krhr: operator station at http://127.0.0.1:PORT/?token=...".
 unsigned short port_of(const std::string& out) {
-  std::smatch m;
-  static const std::regex url(R"(operator station at http://127\.0\.0\.1:(\d+)/)");
-  if (!std::regex_search(out, m, url)) return 0;
-  return static_cast<unsigned short>(std::stoi(m[1]));
+  const std::string url = "operator station at http://127.0.0.1:";
+  const auto at = out.find(url);
+  if (at == std::string::npos) return 0;
+  return static_cast<unsigned short>(std::strtoul(out.c_str() + at + url.size(), nullptr, 10));
 }
 
 // The stored samples of a session in [first_t, first_t + span_s), and what the loop executed

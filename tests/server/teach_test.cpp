@@ -168,7 +168,7 @@ TEST_F(Teach, DroppingTheOperatorDuringJogStopsTheMotion) {
   ASSERT_EQ(command("jog", {{"linear", {0.02, 0, 0}}})["type"], "ack");
   wait_mode("jog", 2s);
   // The operator goes away while still "holding" the jog button.
-  op_.stream().next_layer().close();
+  op_.close_socket();
   const auto deadline = std::chrono::steady_clock::now() + 3s;
   std::string mode;
   while (std::chrono::steady_clock::now() < deadline && mode != "hold") {
