@@ -6,10 +6,13 @@ foreach(name kin_command_test workspace_command_test)
   add_dependencies(${name} krhr)
 endforeach()
 
-# `krhr [serve]` as a child process, with real HTTP and WebSocket clients (Beast, header-only).
+# `krhr [serve]` as a child process, with real HTTP and WebSocket clients (tests/server/
+# ws_test_client.hpp); robustness_test: the same under abuse from loopback (issue 16).
 find_package(Boost 1.74 REQUIRED)
-krhr_add_gtest(NAME station_command_test SOURCES station_command_test.cpp
-               LIBS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
-target_compile_definitions(station_command_test PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
-target_include_directories(station_command_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(station_command_test krhr)
+foreach(name station_command_test robustness_test)
+  krhr_add_gtest(NAME ${name} SOURCES ${name}.cpp
+                 LIBS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+  target_compile_definitions(${name} PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  add_dependencies(${name} krhr)
+endforeach()

@@ -53,6 +53,7 @@ class KrhrChild {
   KrhrChild& operator=(const KrhrChild&) = delete;
 
   [[nodiscard]] bool spawned() const { return pid_ > 0; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
   // True while the process runs (reaps it once it has ended).
   bool running() { return poll(); }
   [[nodiscard]] std::string out() const { return slurp(out_); }
