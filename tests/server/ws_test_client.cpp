@@ -56,11 +56,16 @@ int WsClient::connect(const std::string& target, std::optional<std::string> host
   if (receive_buffer_bytes > 0) {
     socket.set_option(net::socket_base::receive_buffer_size(receive_buffer_bytes));
   }
-  socket.connect({net::ip::make_address("127.0.0.1"), c.port});
-  if (origin) {
-    c.ws.set_option(websocket::stream_base::decorator(
-        [o = *origin](websocket::request_type& req) { req.set(http::field::origin, o); }));
-  }
+  if (source_address) socket.bind({net::ip::make_address(*source_address), 0});
+  beast::error_code connect_ec;
+  socket.connect({net::ip::make_address("127.0.0.1"), c.port}, connect_ec);
+  if (connect_ec) return 0;
+  c.ws.set_option(websocket::stream_base::decorator(
+      [o = std::move(origin), h = request_headers](websocket::request_type& req) {
+        if (o) req.set(http::field::origin, *o);
+        for (const auto& [name, value] : h)
+          req.set(name, value);
+      }));
   c.ws.read_message_max(64 * 1024 * 1024);
   bool done = false;
   beast::error_code result;
@@ -144,8 +149,26 @@ void WsClient::close_socket() {
   beast::get_lowest_layer(impl_->ws).socket().close(ec);
 }
 
+void WsClient::close(websocket::close_code code) {
+  Impl& c = *impl_;
+  bool done = false;
+  c.ws.async_close(code, [&done](beast::error_code) { done = true; });
+  c.run_until(done, 5s);
+  c.closed = true;
+}
+
 bool WsClient::closed() const noexcept {
   return impl_->closed;
+}
+
+bool WsClient::got_binary() const {
+  return impl_->ws.got_binary();
+}
+
+std::optional<std::string> WsClient::response_header(http::field name) const {
+  const auto it = impl_->response.find(name);
+  if (it == impl_->response.end()) return std::nullopt;
+  return std::string(it->value());
 }
 
 websocket::close_reason WsClient::close_reason() const {

@@ -4,6 +4,7 @@
 // compiled once into krhr_test_net: a test that includes this header does not instantiate
 // Beast's WebSocket and HTTP templates itself (they made each server test a 90 s compile).
 
+#include <boost/beast/http/field.hpp>
 #include <boost/beast/http/verb.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <boost/system/error_code.hpp>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace boost::asio {}  // namespace boost::asio
@@ -34,7 +36,8 @@ class WsClient {
   WsClient(WsClient&&) noexcept;
   WsClient& operator=(WsClient&&) noexcept;
 
-  // Opens the TCP connection and runs the handshake; returns the HTTP status (101 on success).
+  // Opens the TCP connection and runs the handshake; returns the HTTP status (101 on success),
+  // 0 when the connection was refused or no answer came.
   int connect(const std::string& target = "/ws", std::optional<std::string> host = std::nullopt,
               std::optional<std::string> origin = std::nullopt, int receive_buffer_bytes = 0);
 
@@ -59,12 +62,22 @@ class WsClient {
 
   // Closes the TCP socket without a WebSocket close handshake (a client that vanishes).
   void close_socket();
+  // The WebSocket closing handshake with `code` (bounded wait).
+  void close(websocket::close_code code = websocket::close_code::normal);
 
   [[nodiscard]] bool closed() const noexcept;
+  // Whether the last message read was a binary one.
+  [[nodiscard]] bool got_binary() const;
+  // A header of the handshake's response; nothing when it was absent.
+  [[nodiscard]] std::optional<std::string> response_header(http::field name) const;
   [[nodiscard]] websocket::close_reason close_reason() const;
   [[nodiscard]] boost::system::error_code last_error() const;
 
   std::vector<nlohmann::json> events;  // events seen while waiting for replies
+  // Set before connect(): the local address to connect from (any of 127.0.0.0/8 on Linux),
+  // and extra headers of the upgrade request (a subprotocol, say).
+  std::optional<std::string> source_address;
+  std::vector<std::pair<std::string, std::string>> request_headers;
 
  private:
   struct Impl;
