@@ -55,7 +55,7 @@ endfunction()
 
 add_subdirectory(support)
 set(krhr_test_folders kinematics can canopen sim controller trajectory rt station store server app
-                      fuzz browser)
+                      fuzz browser interop)
 foreach(folder IN LISTS krhr_test_folders)
   if(NOT KRHR_TEST_FOLDERS OR folder IN_LIST KRHR_TEST_FOLDERS)
     add_subdirectory(${folder})
