@@ -4,9 +4,9 @@
 # that fuzzes for KRHR_FUZZ_SECONDS from the seeds in corpus/<target>/ (tools/fuzz.sh). In every
 # other build the harnesses run over the seeds and the regression inputs as GoogleTest cases.
 #
-# <target>: <harness sources>; <libraries>. The cannelloni UDP frame decoder (helper canB) adds
-# its line here (see harness.hpp).
-set(krhr_fuzz_targets command_parser rest_request config_loader program_json candump_line)
+# <target>: <harness sources>; <libraries>.
+set(krhr_fuzz_targets command_parser rest_request config_loader program_json candump_line
+                      cannelloni_frame)
 set(krhr_fuzz_command_parser_sources command_parser_fuzz.cpp)
 set(krhr_fuzz_command_parser_libs krhr_api)
 set(krhr_fuzz_rest_request_sources rest_request_fuzz.cpp rest_env.cpp)
@@ -18,6 +18,8 @@ set(krhr_fuzz_program_json_sources program_json_fuzz.cpp rest_env.cpp)
 set(krhr_fuzz_program_json_libs krhr_api)
 set(krhr_fuzz_candump_line_sources candump_line_fuzz.cpp)
 set(krhr_fuzz_candump_line_libs krhr_can)
+set(krhr_fuzz_cannelloni_frame_sources cannelloni_frame_fuzz.cpp)
+set(krhr_fuzz_cannelloni_frame_libs krhr_can)
 
 set(KRHR_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz.<target> CTest entry fuzzes")
 

@@ -51,9 +51,10 @@ void config_loader(Input data);
 void program_json(Input data);
 // candump log lines (control/can/can_trace): parsed lines format and parse back equal.
 void candump_line(Input data);
-// Slot: the cannelloni UDP frame decoder (helper canB, issue 12) joins here as
-// `void cannelloni_frame(Input data);`, with its line in tests/fuzz/CMakeLists.txt
-// (krhr_fuzz_targets), in regression_test.cpp (kTargets) and a seed folder
-// corpus/cannelloni_frame/.
+// cannelloni UDP packets (control/can/cannelloni_codec): decode_packet; classic frames encode
+// back to the same bytes.
+void cannelloni_frame(Input data);
+// A new target: its function here, its line in tests/fuzz/CMakeLists.txt (krhr_fuzz_targets),
+// in regression_test.cpp (kTargets), a seed folder corpus/<target>/ and the README's list.
 
 }  // namespace krhr::fuzz

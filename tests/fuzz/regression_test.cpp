@@ -20,7 +20,7 @@ struct Target {
 const Target kTargets[] = {
     {"command_parser", &command_parser}, {"rest_request", &rest_request},
     {"config_loader", &config_loader},   {"program_json", &program_json},
-    {"candump_line", &candump_line},
+    {"candump_line", &candump_line},     {"cannelloni_frame", &cannelloni_frame},
 };
 
 std::string run(void (*harness)(Input), const std::string& input) {
