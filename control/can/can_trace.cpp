@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 
 namespace krhr::can {
 namespace {
@@ -90,6 +91,12 @@ std::chrono::nanoseconds parse_time(std::string_view line, std::string_view fiel
   for (char c : whole) {
     if (c < '0' || c > '9') fail(line, "timestamp seconds must be decimal digits");
     seconds = seconds * 10 + (c - '0');
+  }
+  // The time is held in int64 nanoseconds (up to 2262); 11 digits could exceed them.
+  constexpr std::int64_t kMaxSeconds =
+      std::chrono::duration_cast<std::chrono::seconds>(std::chrono::nanoseconds::max()).count() - 1;
+  if (seconds > kMaxSeconds) {
+    fail(line, "timestamp seconds must be at most " + std::to_string(kMaxSeconds));
   }
   std::int64_t nanos = 0;
   std::int64_t scale = 100'000'000;

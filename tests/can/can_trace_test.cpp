@@ -110,6 +110,12 @@ TEST(CandumpLine, RejectsMalformedLinesSayingWhatIsWrong) {
   EXPECT_NE(message_of("(1.0) can0 181#R9").find("0 to 8"), std::string::npos);
   EXPECT_NE(message_of("(1.0) can0 181#00").find("no exception"), std::string::npos);
   EXPECT_NE(message_of("(1.0) can0 181#0G").find("'(1.0) can0 181#0G'"), std::string::npos);
+  // Found by fuzzing: 11 digits of seconds overflowed the nanoseconds (undefined behaviour).
+  EXPECT_NE(message_of("(9700000000.123500) can1 701#BB").find("at most 9223372035"),
+            std::string::npos);
+  EXPECT_NE(message_of("(99999999999.0) can0 181#00").find("at most"), std::string::npos);
+  EXPECT_EQ(parse_candump_line("(9223372035.999999) can0 181#00").time.count(),
+            9'223'372'035'999'999'000);
 }
 
 TEST(CandumpLine, RoundTripsRandomFrames) {

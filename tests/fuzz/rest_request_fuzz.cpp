@@ -58,7 +58,8 @@ void rest_request(Input data) {
   parser.eager(true);
   boost::beast::error_code ec;
   parser.put(boost::asio::buffer(data.data(), data.size()), ec);
-  if (ec == http::error::need_more) parser.put_eof(ec);
+  // The end of the connection after what was sent (Beast asserts that something was).
+  if (ec == http::error::need_more && parser.got_some()) parser.put_eof(ec);
   if (ec || !parser.is_done()) return;  // the server answers 400/413 and closes
   const http::request<http::string_body>& req = parser.get();
   RestEnv& env = rest_env();
