@@ -229,7 +229,8 @@ RobotConfig load_robot_config(const std::filesystem::path& path) {
   json doc;
   try {
     doc = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e400).
     throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
   }
   return parse_robot_config(doc, path.string());

@@ -163,6 +163,14 @@ TEST(RobotConfig, UnreadableOrMalformedFileIsNamed) {
   } catch (const std::runtime_error& e) {
     expect_mentions(e.what(), {"krhr-kin-bad-config.json", "not valid JSON"});
   }
+  // Found by fuzzing: a number beyond a double escaped as nlohmann's out_of_range.
+  std::ofstream(bad, std::ios::trunc) << R"({"geometry": {"alpha": [1e400]}})";
+  try {
+    (void)load_robot_config(bad);
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    expect_mentions(e.what(), {"krhr-kin-bad-config.json", "not valid JSON", "1e400"});
+  }
   std::filesystem::remove(bad);
 }
 
