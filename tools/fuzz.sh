@@ -68,20 +68,22 @@ for t in $targets; do
   dict=()
   [[ -f "$root/tests/fuzz/dict/$t.dict" ]] && dict=(-dict="$root/tests/fuzz/dict/$t.dict")
   log="$build_dir/fuzz-$t.log"
+  started=$SECONDS
   set +e
   "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="$(max_len "$t")" \
     -print_final_stats=1 -artifact_prefix="$crashes/" "${dict[@]}" \
     "$corpus" "$root/tests/fuzz/corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
+  elapsed=$((SECONDS - started > 0 ? SECONDS - started : 1))
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2 || true)
   inputs=$(find "$corpus" -type f | wc -l)
-  echo "fuzz $t: ${runs:-0} executions in ${seconds} s ($(( ${runs:-0} / (seconds > 0 ? seconds : 1) ))/s), coverage ${cov:-?} edges, working corpus $inputs inputs"
+  echo "fuzz $t: ${runs:-0} executions in ${elapsed} s ($(( ${runs:-0} / elapsed ))/s), coverage ${cov:-?} edges, working corpus $inputs inputs"
   if ((rc != 0)); then
     status=1
     echo "fuzz $t: FAILED (exit $rc); the input is in $crashes/, the log in $log:" >&2
-    grep -E 'krhr fuzz:|ERROR: |SUMMARY: |runtime error|Test unit written' "$log" | head -20 >&2
+    grep -E 'krhr fuzz:|ERROR: |SUMMARY: |runtime error|Assertion|Test unit written' "$log" | head -20 >&2 || true
   fi
 done
 exit $status
