@@ -1,18 +1,19 @@
 add_subdirectory(store)
 add_subdirectory(export)
 
-# krhr_server: the operator station server (HTTP + WebSocket on one port, REST, telemetry).
+# krhr_api: what the server answers, without the network: the WebSocket command parser, the REST
+# routes, messages, the operator lease, the teach session. Linked by krhr_server and by the fuzz
+# targets (tests/fuzz/), which so need no Asio networking code.
 find_package(Boost 1.74 REQUIRED)
-find_package(OpenSSL REQUIRED)
-add_library(krhr_server STATIC
+add_library(krhr_api STATIC
   api/auth_throttle.cpp
   api/command_parser.cpp
   api/json_depth.cpp
   api/kinematics_routes.cpp
+  api/lease_gate.cpp
   api/mcap_export_route.cpp
   api/messages.cpp
   api/metrics.cpp
-  api/lease_gate.cpp
   api/operator_lease.cpp
   api/param_restore.cpp
   api/param_set_routes.cpp
@@ -23,6 +24,19 @@ add_library(krhr_server STATIC
   api/session_routes.cpp
   api/store_status.cpp
   api/token.cpp
+  teach/program_json.cpp
+  teach/teach_session.cpp
+)
+target_include_directories(krhr_api PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(krhr_api PUBLIC krhr_controller krhr_config krhr_store krhr_export
+                                      krhr_canopen Boost::headers nlohmann_json::nlohmann_json
+                                      Threads::Threads
+                               PRIVATE krhr_build_flags)
+
+# krhr_server: the operator station server (HTTP + WebSocket on one port, plain or TLS, REST,
+# telemetry, the Foxglove stream).
+find_package(OpenSSL REQUIRED)
+add_library(krhr_server STATIC
   net/connection_limits.cpp
   net/foxglove_hub.cpp
   net/foxglove_session.cpp
@@ -35,14 +49,10 @@ add_library(krhr_server STATIC
   net/tls_context.cpp
   net/tls_detector.cpp
   net/websocket_session.cpp
-  teach/program_json.cpp
-  teach/teach_session.cpp
 )
 target_include_directories(krhr_server PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenSSL: TLS of the server (Beast's ssl_stream in its headers) and `krhr tls-selfsigned`.
-target_link_libraries(krhr_server PUBLIC krhr_station krhr_config krhr_store krhr_export Boost::headers
-                                         nlohmann_json::nlohmann_json Threads::Threads
-                                         OpenSSL::SSL OpenSSL::Crypto
+target_link_libraries(krhr_server PUBLIC krhr_api krhr_station OpenSSL::SSL OpenSSL::Crypto
                                   PRIVATE krhr_build_flags)
 
 add_subdirectory(app)

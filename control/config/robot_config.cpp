@@ -280,7 +280,8 @@ RobotConfig load_robot_config(const std::filesystem::path& path) {
   };
   try {
     doc = json::parse(in, depth_guard);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e400).
     throw std::runtime_error(source + ": not valid JSON: " + e.what());
   }
   return parse_robot_config(doc, source);

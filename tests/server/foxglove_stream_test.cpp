@@ -43,7 +43,7 @@ class FoxgloveClient {
     while (std::chrono::steady_clock::now() < deadline) {
       auto m = ws.read_text(left(deadline));
       if (!m) return std::nullopt;
-      if (!ws.stream().got_binary()) return json::parse(*m);
+      if (!ws.got_binary()) return json::parse(*m);
     }
     return std::nullopt;
   }
@@ -53,7 +53,7 @@ class FoxgloveClient {
     while (std::chrono::steady_clock::now() < deadline) {
       auto m = ws.read_text(left(deadline));
       if (!m) return std::nullopt;
-      if (!ws.stream().got_binary()) continue;
+      if (!ws.got_binary()) continue;
       EXPECT_GE(m->size(), 13u);
       EXPECT_EQ(static_cast<unsigned char>((*m)[0]), 0x01);
       MessageData d;
@@ -100,9 +100,9 @@ TEST(FoxgloveStream, TheHandshakeSelectsTheSubprotocolAndTheExportsChannelsAreAd
   LiveStation live(with_session_start());
   FoxgloveClient c(live.port());
   c.open();
-  const auto protocol = c.ws.response().find(http::field::sec_websocket_protocol);
-  ASSERT_NE(protocol, c.ws.response().end());
-  EXPECT_EQ(protocol->value(), "foxglove.websocket.v1");
+  const auto protocol = c.ws.response_header(http::field::sec_websocket_protocol);
+  ASSERT_TRUE(protocol);
+  EXPECT_EQ(*protocol, "foxglove.websocket.v1");
   EXPECT_EQ(c.server_info["op"], "serverInfo");
   EXPECT_TRUE(c.server_info["capabilities"].empty());
   EXPECT_EQ(c.server_info["metadata"]["session_start_ns"], std::to_string(kSessionStart));

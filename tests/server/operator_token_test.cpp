@@ -56,17 +56,15 @@ TEST(OperatorToken, TravelsInTheSubprotocolOrTheBearerHeaderOfTheUpgrade) {
   ASSERT_EQ(page.connect("/ws"), 101);
   EXPECT_EQ(page.read_type("hello").value()["role"], "operator");
   // The answer names `krhr`, never the token's entry (a browser requires one it offered).
-  const auto& res = page.response();
-  ASSERT_NE(res.find(http::field::sec_websocket_protocol), res.end());
-  EXPECT_EQ(res[http::field::sec_websocket_protocol], "krhr");
-  page.stream().close(websocket::close_code::normal);
+  EXPECT_EQ(page.response_header(http::field::sec_websocket_protocol), "krhr");
+  page.close(websocket::close_code::normal);
 
   EXPECT_EQ(role_with(live.port(), "/ws", {{"Authorization", std::string("Bearer ") + kTestToken}}),
             "operator");
   // A client offering no subprotocol gets none in the answer.
   WsClient plain(live.port());
   ASSERT_EQ(plain.connect("/ws"), 101);
-  EXPECT_EQ(plain.response().find(http::field::sec_websocket_protocol), plain.response().end());
+  EXPECT_EQ(plain.response_header(http::field::sec_websocket_protocol), std::nullopt);
 }
 
 TEST(OperatorToken, AWrongTokenLooksExactlyLikeNoToken) {
@@ -108,7 +106,7 @@ TEST(OperatorToken, GuessesOverTheWebSocketAreSlowedPerAddressAndReportedWithIt)
   other.source_address = "127.0.0.2";
   ASSERT_EQ(other.connect(g.live.operator_path()), 101);
   EXPECT_EQ(other.read_type("hello").value()["role"], "operator");
-  other.stream().close(websocket::close_code::normal);
+  other.close(websocket::close_code::normal);
 
   std::vector<std::string> failures;
   for (const std::string& line : g.log_lines()) {

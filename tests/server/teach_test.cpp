@@ -187,7 +187,7 @@ TEST_F(Teach, DroppingTheOperatorDuringJogStopsTheMotion) {
   ASSERT_EQ(command("jog", {{"linear", {0.02, 0, 0}}})["type"], "ack");
   wait_mode("jog", 30s);
   // The operator goes away while still "holding" the jog button.
-  op_.stream().next_layer().close();
+  op_.close_socket();
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   std::string mode;
   while (std::chrono::steady_clock::now() < deadline && mode != "hold") {
