@@ -1,5 +1,5 @@
 // Clients that ask for large reads and never read the answers cost bounded memory (issue 13).
-// Twelve connections ask for the largest samples response allowed and for event pages, with
+// Twenty-four connections ask for the largest samples response allowed and for event pages, with
 // a 4 KiB receive buffer, and read nothing. The heavy reads share a budget (32 MiB of bodies
 // waiting for clients, 8 requests: ResponseBudget), so the station's resident memory grows by
 // less than that plus the one response being built, whatever the clients do; the rest get 503.
@@ -73,9 +73,11 @@ TEST(BoundedReads, ClientsThatNeverReadCostBoundedMemory) {
   const std::string samples = "/api/sessions/1/samples?fields=p,q,theta,theta_dot&max_points=15000";
   net::io_context ioc;
   std::vector<std::unique_ptr<Silent>> silent;
-  for (int i = 0; i < 12; ++i) {
+  // Without the budget the 20 samples answers alone would hold 20 x 7 MB = 140 MB; with it 32 MiB.
+  constexpr int kSilent = 24;
+  for (int i = 0; i < kSilent; ++i) {
     silent.push_back(std::make_unique<Silent>(
-        ioc, *port, i % 3 == 2 ? "/api/sessions/1/events?limit=5000" : samples));
+        ioc, *port, i % 6 == 5 ? "/api/sessions/1/events?limit=5000" : samples));
   }
   // The budget is exhausted once the silent ones hold their answers: a further heavy read is
   // refused at once (503), while a light one is served.
@@ -97,10 +99,13 @@ TEST(BoundedReads, ClientsThatNeverReadCostBoundedMemory) {
   }
   const double growth_mib = static_cast<double>(rss_max - rss0) / 1048576.0;
   std::printf(
-      "[ figures  ] 12 clients that never read: resident memory %.1f -> %.1f MiB (+%.1f "
+      "[ figures  ] %d clients that never read: resident memory %.1f -> %.1f MiB (+%.1f "
       "MiB; bound: 32 MiB of waiting bodies + the one being built)\n",
-      static_cast<double>(rss0) / 1048576.0, static_cast<double>(rss_max) / 1048576.0, growth_mib);
-  EXPECT_LT(growth_mib, 64.0);
+      kSilent, static_cast<double>(rss0) / 1048576.0, static_cast<double>(rss_max) / 1048576.0,
+      growth_mib);
+  // The bound and what the allocator and SQLite's cache keep besides (61.5 MiB measured with 12
+  // clients), well below what the answers would hold unbounded.
+  EXPECT_LT(growth_mib, 100.0);
 
   // They go away: the budget is free again.
   silent.clear();

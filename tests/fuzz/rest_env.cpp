@@ -34,12 +34,30 @@ class FakeBackend final : public server::ApiBackend {
   [[nodiscard]] server::ServerCounters counters() const override { return {}; }
   [[nodiscard]] nlohmann::json clients_json() const override { return nlohmann::json::array(); }
   [[nodiscard]] bool simulated() const override { return true; }
-  [[nodiscard]] bool operator_token(std::string_view bearer) const override {
+  [[nodiscard]] controller::ParamSet param_defaults() const override {
+    return controller::default_params();
+  }
+  [[nodiscard]] std::optional<store::StoreHealth> store_health() const override {
+    return std::nullopt;
+  }
+  [[nodiscard]] std::string_view operator_token() const override { return kRestToken; }
+  [[nodiscard]] bool is_operator_token(std::string_view bearer) const override {
     return bearer == kRestToken;
+  }
+  // Any non-empty lease key is the lease: the fuzzer reaches the handlers behind the gate.
+  [[nodiscard]] bool lease_key_valid(std::string_view key,
+                                     std::optional<server::LeaseHolder>& holder) const override {
+    holder.reset();
+    return !key.empty();
   }
   void submit(controller::Command command, server::CommandDone done) override {
     server::CommandOutcome outcome;
     outcome.result.id = command.id;
+    done(outcome);
+  }
+  void submit_params(controller::ParamUpdate update, rt::Actor, server::CommandDone done) override {
+    server::CommandOutcome outcome;
+    outcome.result.id = update.id;
     done(outcome);
   }
 };
