@@ -34,7 +34,7 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 namespace http = krhr::test::http;
 
-constexpr const char* kToken = "robustness-token";
+constexpr const char* kToken = "52f0c1d9a4e3b8760f1e2d3c4b5a6978";  // 128 bits, as --token requires
 
 // A TCP connection that sends whatever bytes it is given.
 class RawConnection {
