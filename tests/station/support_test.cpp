@@ -53,6 +53,32 @@ TEST_F(Support, RefusesEveryValueBelowAFloorWhileEnabledAndAcceptsItWhileDisable
   EXPECT_EQ(apply(station_, set_mode(Mode::kHold)).status, CommandStatus::kOk);
 }
 
+// A whole update (a parameter set loaded, a reset) is checked against the same floors: one value
+// below its floor refuses all of it, naming that parameter, and nothing changes.
+TEST_F(Support, AWholeUpdateBelowAFloorWhileEnabledIsRefusedAndChangesNothing) {
+  ASSERT_EQ(state().mode, Mode::kHold);
+  controller::ParamUpdate u;
+  u.id = 4242;
+  u.values[ParamId::kHoldStiffness] = 0.0;
+  u.given[static_cast<std::size_t>(ParamId::kHoldStiffness)] = true;
+  u.values[ParamId::kMarginWarn] = 0.4;
+  u.given[static_cast<std::size_t>(ParamId::kMarginWarn)] = true;
+  const double warn_before = station_.controller().params()[ParamId::kMarginWarn];
+  const double stiffness_before = station_.controller().params()[ParamId::kHoldStiffness];
+  ASSERT_TRUE(station_.channels().param_updates.push(u));
+  controller::Command c;
+  c.kind = CommandKind::kSetParams;
+  c.param_update_id = u.id;
+  const auto r = apply(station_, c);
+  EXPECT_EQ(r.status, CommandStatus::kRefused);
+  EXPECT_EQ(std::string(r.field_view()), "hold_stiffness");
+  EXPECT_NE(std::string(r.message_view()).find("refused while the drives are enabled"),
+            std::string::npos)
+      << r.message_view();
+  EXPECT_EQ(station_.controller().params()[ParamId::kMarginWarn], warn_before);
+  EXPECT_EQ(station_.controller().params()[ParamId::kHoldStiffness], stiffness_before);
+}
+
 // A station whose live limits are far below what carries the platform (torque_limit 0.1 N m
 // against 0.35 N m of gravity; no guide stiffness, no redundancy damping), set in code.
 rt::StationSettings weak_settings() {
