@@ -138,7 +138,13 @@ class Timeline {
  public:
   explicit Timeline(CycleSlot& slot) : slot_(slot) {}
   double add(Kind kind, std::string label, double start, double duration) {
-    slot_.timeline.push_back({kind, std::move(label), start, start + duration});
+    // Filled in place: GCC 12 at -O2 warns (-Warray-bounds, a known false positive) on moving a
+    // temporary entry's string into the vector.
+    TimelineEntry& e = slot_.timeline.emplace_back();
+    e.kind = kind;
+    e.label = std::move(label);
+    e.start_us = start;
+    e.end_us = start + duration;
     return start + duration;
   }
 
