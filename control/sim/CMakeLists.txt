@@ -17,6 +17,7 @@ add_library(krhr_sim STATIC
   sim_drive_objects.cpp
   sim_drive_pdo.cpp
   sim_drive_state_machine.cpp
+  sim_fault.cpp
   simulated_robot.cpp
   virtual_hand.cpp
 )

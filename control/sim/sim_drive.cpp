@@ -1,6 +1,8 @@
 #include "control/sim/sim_drive.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <span>
 #include <stdexcept>
 
@@ -51,6 +53,8 @@ SimDrive::SimDrive(const SimDriveConfig& config)
     tpdos_[i].channel.map_index = static_cast<std::uint16_t>(obj::kTpdoMap + i);
     tpdos_[i].channel.direction = PdoMapping::kTx;
   }
+  // Its own stream: switching encoder noise on leaves the velocity noise's sequence alone.
+  encoder_noise_ = VelocityNoise(1.0, config_.noise_seed ^ 0x656E636F646572ull);
   sdo_.set_timeout(config_.sdo_timeout);
   od_.set_hooks(this);
   encoder_.power_up(position_rad_);
@@ -327,14 +331,26 @@ double SimDrive::applied_torque_Nm() const noexcept {
 }
 
 void SimDrive::sample_feedback() noexcept {
-  od_.set_value(ids_.position, static_cast<std::uint32_t>(encoder_.counts()));
-  const double measured = encoder_.stuck() ? 0.0 : velocity_rad_s_ + noise_.sample();
+  std::int64_t spurious = 0;
+  if (encoder_noise_counts_ > 0) {
+    spurious = std::llround(encoder_noise_counts_ * encoder_noise_.sample());
+  }
+  od_.set_value(ids_.position, static_cast<std::uint32_t>(
+                                   static_cast<std::int64_t>(encoder_.counts()) + spurious));
+  double measured = encoder_.stuck() ? 0.0 : velocity_rad_s_ + noise_.sample();
+  if (spurious != last_noise_counts_ && since_sample_.count() > 0) {
+    measured += static_cast<double>(spurious - last_noise_counts_) * 2.0 * std::numbers::pi /
+                config_.counts_per_turn / (1e-9 * static_cast<double>(since_sample_.count()));
+  }
+  last_noise_counts_ = spurious;
+  since_sample_ = std::chrono::nanoseconds{0};
   const std::int32_t v = velocity_in_unit(measured, od_.value(ids_.velocity_unit));
   od_.set_value(ids_.velocity, static_cast<std::uint32_t>(v));
 }
 
 void SimDrive::advance_time(std::chrono::nanoseconds dt) noexcept {
   if (!powered_ || dt.count() <= 0) return;
+  since_sample_ += dt;
   if (nmt_ == NmtState::kInitialising) {
     boot_remaining_ -= dt;
     if (boot_remaining_.count() <= 0) finish_boot();
@@ -407,8 +423,10 @@ void SimDrive::update_outputs() noexcept {
   const auto mode = static_cast<std::int8_t>(od_.numeric(ids_.mode));
   od_.set_value(ids_.mode_display, od_.value(ids_.mode));
   const auto command = static_cast<std::int32_t>(od_.numeric(ids_.target_torque));
-  const std::int32_t limit = std::min<std::int32_t>(
+  std::int32_t limit = std::min<std::int32_t>(
       config_.current_limit_permille, static_cast<std::int32_t>(od_.numeric(ids_.max_torque)));
+  if (torque_saturation_permille_ > 0)
+    limit = std::min<std::int32_t>(limit, torque_saturation_permille_);
   const std::int32_t clamped = std::clamp(command, -limit, limit);
   const bool torque_on = powered_ && cia402_.state() == Cia402State::kOperationEnabled &&
                          mode == kModeCyclicSynchronousTorque;
@@ -500,6 +518,15 @@ void SimDrive::raise_error(const DriveError& error) noexcept {
   generic_error_ = error;
   generic_error_on_ = true;
   raise(ErrorSource::kGeneric, error);
+}
+
+void SimDrive::set_encoder_noise(double std_dev_counts) noexcept {
+  encoder_noise_counts_ = std::isfinite(std_dev_counts) && std_dev_counts > 0 ? std_dev_counts : 0;
+}
+
+void SimDrive::set_torque_saturation(std::int16_t limit_permille) noexcept {
+  torque_saturation_permille_ = limit_permille > 0 ? limit_permille : std::int16_t{0};
+  update_outputs();
 }
 
 void SimDrive::clear_error() noexcept {

@@ -73,6 +73,14 @@ class SimDrive final : public can::VirtualNode, private ObjectDictionaryHooks {
   // a fault stays until fault reset).
   void raise_error(const DriveError& error) noexcept;
   void clear_error() noexcept;
+  // Electrical noise on the encoder lines: every sample of position actual carries spurious
+  // counts, Gaussian with `std_dev_counts` (0: off), from a generator seeded by the node's
+  // noise seed, so a run is reproducible. Velocity actual, which the drive computes from the
+  // counts, sees their change over the sample period too.
+  void set_encoder_noise(double std_dev_counts) noexcept;
+  // The drive limits its torque to `limit_permille` of rated (a derated or misconfigured
+  // drive); 0 or less: no extra limit. Statusword bit 11 (internal limit) shows it.
+  void set_torque_saturation(std::int16_t limit_permille) noexcept;
 
   // Observation.
   [[nodiscard]] std::uint8_t node_id() const noexcept { return config_.node_id; }
@@ -164,6 +172,11 @@ class SimDrive final : public can::VirtualNode, private ObjectDictionaryHooks {
   std::int16_t applied_permille_ = 0;
 
   std::array<bool, kInjectedFaultCount> injected_{};
+  double encoder_noise_counts_ = 0;
+  VelocityNoise encoder_noise_{1.0, 0};
+  std::int64_t last_noise_counts_ = 0;
+  std::chrono::nanoseconds since_sample_{0};
+  std::int16_t torque_saturation_permille_ = 0;
   DriveError generic_error_{};
   bool generic_error_on_ = false;
 };

@@ -16,3 +16,4 @@ krhr_add_gtest(NAME virtual_hand_test SOURCES virtual_hand_test.cpp LIBS krhr_si
 krhr_add_gtest(NAME sim_config_test SOURCES sim_config_test.cpp LIBS krhr_sim_config)
 krhr_add_gtest(NAME drive_tools_test SOURCES drive_tools_test.cpp LIBS krhr_sim krhr_canopen)
 krhr_add_gtest(NAME drive_server_test SOURCES drive_server_test.cpp LIBS krhr_sim krhr_canopen)
+krhr_add_gtest(NAME sim_fault_spec_test SOURCES sim_fault_spec_test.cpp LIBS krhr_sim)

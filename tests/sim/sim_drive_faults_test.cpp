@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <utility>
+#include <vector>
 
 #include "tests/sim/drive_test_bench.hpp"
 
@@ -153,6 +156,62 @@ TEST(SimDriveFaults, StuckPositionFreezesTheEncoderAndLosesTheCountsMeanwhile) {
   const auto [position, velocity] = feedback();
   EXPECT_EQ(position, 110) << "200 counts lost";
   EXPECT_EQ(velocity, 95);
+}
+
+TEST(SimDriveFaults, EncoderNoiseAddsReproducibleSpuriousCountsThatTheVelocitySeesToo) {
+  const auto run = [] {
+    DriveBench bench(quiet_config());
+    bench.disable_unused_pdos();  // as the station does: only synchronous TPDOs sample
+    bench.start();
+    std::vector<std::pair<std::int32_t, std::int32_t>> out;
+    bench.drive().set_motor_state(0.0, 0.0);
+    for (int i = 0; i < 40; ++i) {
+      if (i == 10) bench.drive().set_encoder_noise(24.0);
+      if (i == 30) bench.drive().set_encoder_noise(0.0);
+      bench.drain();
+      bench.advance(1ms);
+      bench.sync();
+      const auto f = bench.drain(0x181).at(0);
+      out.emplace_back(static_cast<std::int32_t>(le(f, 0, 4)),
+                       static_cast<std::int32_t>(le(f, 4, 4)));
+    }
+    return out;
+  };
+  const auto a = run();
+  EXPECT_EQ(a, run()) << "a fixed seed: the same noise every run";
+  int noisy = 0;
+  for (int i = 0; i < 40; ++i) {
+    const bool on = i >= 10 && i < 30;
+    if (!on) {
+      EXPECT_EQ(a[static_cast<std::size_t>(i)].first, 0) << i;
+      continue;
+    }
+    noisy += a[static_cast<std::size_t>(i)].first != 0 ? 1 : 0;
+    EXPECT_LT(std::abs(a[static_cast<std::size_t>(i)].first), 6 * 24) << i;
+    // Velocity (rpm, the default unit): the change of the spurious counts over the 1 ms sample
+    // period.
+    const double counts =
+        a[static_cast<std::size_t>(i)].first - a[static_cast<std::size_t>(i - 1)].first;
+    EXPECT_NEAR(a[static_cast<std::size_t>(i)].second, counts / 16384.0 / 1e-3 * 60.0, 1.0) << i;
+  }
+  EXPECT_GE(noisy, 15);
+}
+
+TEST(SimDriveFaults, TorqueSaturationClampsTheAppliedTorqueAndSetsTheInternalLimitBit) {
+  DriveBench bench(quiet_config());
+  bench.enable_torque_mode();
+  bench.rpdo1(0x000F, 500);
+  bench.sync();
+  EXPECT_EQ(bench.drive().applied_torque_permille(), 500);
+  bench.drive().set_torque_saturation(20);
+  EXPECT_EQ(bench.drive().applied_torque_permille(), 20);
+  EXPECT_NE(bench.drive().statusword() & 0x0800, 0) << "internal limit active";
+  bench.rpdo1(0x000F, -500);
+  bench.sync();
+  EXPECT_EQ(bench.drive().applied_torque_permille(), -20);
+  bench.drive().set_torque_saturation(0);
+  EXPECT_EQ(bench.drive().applied_torque_permille(), -500);
+  EXPECT_EQ(bench.drive().statusword() & 0x0800, 0);
 }
 
 TEST(SimDriveFaults, ReportsWhichFaultsAreInjected) {
