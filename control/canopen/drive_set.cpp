@@ -499,10 +499,14 @@ bool DriveSet::positions_referenced() const noexcept {
 }
 
 bool DriveSet::bus_fault() const noexcept {
+  return first_bus_off() >= 0;
+}
+
+int DriveSet::first_bus_off() const noexcept {
   for (std::size_t b = 0; b < bus_count_; ++b) {
-    if (buses_[b].bus_off) return true;
+    if (buses_[b].bus_off) return static_cast<int>(b);
   }
-  return false;
+  return -1;
 }
 
 }  // namespace krhr::canopen

@@ -149,6 +149,12 @@ class DriveSet {
   [[nodiscard]] bool positions_referenced() const noexcept;
 
   [[nodiscard]] bool bus_fault() const noexcept;  // a bus is off
+  // The first bus that is off (its index in the plan), -1 when none.
+  [[nodiscard]] int first_bus_off() const noexcept;
+  // The bus's name (the plan's; valid while the bus exists).
+  [[nodiscard]] std::string_view bus_name(std::size_t bus) const noexcept {
+    return buses_[bus].bus->name();
+  }
   [[nodiscard]] std::uint64_t cycle() const noexcept { return cycle_; }
   // The latest of the buses' deadlines of this cycle (absolute, on the clock).
   [[nodiscard]] std::chrono::nanoseconds feedback_deadline() const noexcept;

@@ -34,6 +34,7 @@ enum class CommandKind : std::uint8_t {
   kStep,        // in a paused playback: on to the next rest point
   kSetSpeed,    // value = speed scale 0..1
   kSetParams,   // param_update_id = the update staged through StationChannels::param_updates
+  kSimFault,    // sim_fault_id = the fault staged through StationChannels::sim_faults
 };
 
 // Command::flags bits.
@@ -50,6 +51,7 @@ struct Command {
   std::array<double, 4> quat_wxyz{1, 0, 0, 0};
   std::uint64_t path_id = 0;
   std::uint64_t param_update_id = 0;
+  std::uint64_t sim_fault_id = 0;
   std::uint8_t flags = 0;
   // Who sent it: the events it causes carry it (their `role` in the session log).
   rt::Actor actor = rt::Actor::kSystem;

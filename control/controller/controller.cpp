@@ -283,6 +283,9 @@ void Controller::command(const Command& c, double t_s, CommandResult& r,
     case CommandKind::kSimHandRelease:
       r.set(CommandStatus::kRefused, "name", "sim_hand is handled by the simulation");
       return;
+    case CommandKind::kSimFault:
+      r.set(CommandStatus::kRefused, "name", "sim_fault is handled by the simulation");
+      return;
   }
   r.set(CommandStatus::kInvalid, "name", "unknown command");
 }
@@ -450,8 +453,19 @@ void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
     overruns_window_start_ = fb.overruns;
   }
   if (!is_motion_mode(mode) || fault_reset_pending_) return;
-  if (fb.silent) return raise_fault(FaultCode::kDriveSilent, t_s, events);
-  if (fb.bus_fault) return raise_fault(FaultCode::kBusFault, t_s, events);
+  // A bus that is off silences its drives too: the bus is the cause to name.
+  if (fb.bus_fault) {
+    FaultDetail detail;
+    detail.set_subject(fb.bus_fault_name.empty() ? std::string_view("bus") : fb.bus_fault_name);
+    return raise_fault(FaultCode::kBusFault, t_s, events, detail);
+  }
+  if (fb.silent) {
+    const auto lost = std::find(fb.lost.begin(), fb.lost.end(), true);
+    if (lost == fb.lost.end()) return raise_fault(FaultCode::kDriveSilent, t_s, events);
+    const int j = static_cast<int>(lost - fb.lost.begin());
+    return raise_fault(FaultCode::kDriveSilent, t_s, events,
+                       motor_detail("drive_", j, std::nan(""), std::nan("")));
+  }
   if (any_drive_faulted(fb)) return raise_drive_fault(fb, t_s, events);
   if (config_.overrun_budget_per_s >= 0 &&
       fb.overruns - overruns_window_start_ >

@@ -20,8 +20,10 @@ struct DriveFeedback {
   std::array<std::string_view, 9> emcy_text{};  // its CiA 301 text (static storage)
   bool positions_known = true;                  // joint offsets set (parking pose or homing)
   bool silent = false;                          // a drive missed more cycles than allowed
-  bool bus_fault = false;      // bus-off or another bus condition that stops traffic
-  std::uint64_t overruns = 0;  // control periods missed so far (from the loop)
+  std::array<bool, 9> lost{};                   // which: a host-side fault (feedback lost, ...)
+  bool bus_fault = false;             // bus-off or another bus condition that stops traffic
+  std::string_view bus_fault_name{};  // the bus that is off (static for the loop's life)
+  std::uint64_t overruns = 0;         // control periods missed so far (from the loop)
 };
 
 enum class DriveRequest : std::uint8_t {

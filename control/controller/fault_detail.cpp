@@ -109,10 +109,19 @@ std::size_t describe_fault(FaultCode code, const FaultDetail& d, std::span<char>
                                    std::abs(d.value), d.limit),
                      out);
     }
+    case FaultCode::kBusFault:
+      return written(std::snprintf(text, size, "%.*s is bus-off: nothing is sent or received on it",
+                                   static_cast<int>(s.size()), s.data()),
+                     out);
     case FaultCode::kDriveFault:
     case FaultCode::kDriveSilent: {
       const int m = index_after(s, "drive_");
       if (m == 0) break;
+      if (code == FaultCode::kDriveSilent && d.emcy_code == 0) {
+        return written(std::snprintf(text, size, "joint th_%d%d (motor %d): no feedback",
+                                     (m - 1) / 3 + 1, (m - 1) % 3 + 1, m),
+                       out);
+      }
       if (d.emcy_code == 0) return written(motor_words(m, text, size), out);
       // Joints are named th_<leg><joint> in the configuration and on the drives' labels.
       return written(

@@ -14,6 +14,7 @@ target_link_libraries(krhr_rt PUBLIC krhr_rt_types Threads::Threads PRIVATE krhr
 
 # krhr_station: the control side assembled (drives, simulation, controller, loop, channels).
 add_library(krhr_station STATIC
+  sim_fault_schedule.cpp
   station.cpp
   station_task.cpp
 )

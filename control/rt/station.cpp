@@ -23,6 +23,11 @@ std::vector<std::string> bus_names(const config::DrivesConfig& drives) {
 
 Station::Station(StationSettings settings) : settings_(std::move(settings)) {
   config::validate_drives_config(settings_.drives, "drives");
+  if (!settings_.can_interfaces.empty() && !settings_.sim_faults.empty()) {
+    throw std::invalid_argument(
+        "--sim-fault exists only in simulation: with real drives (--can) no fault is injected; "
+        "leave out --can to rehearse on the simulated robot");
+  }
   canopen::PlanAssumptions assumptions = canopen::plan_assumptions(settings_.drives);
   if (settings_.can_interfaces.empty())
     assumptions.drive_latency = settings_.sim_timing.drive_sync_latency;
@@ -94,6 +99,13 @@ Station::Station(StationSettings settings) : settings_(std::move(settings)) {
   task_ = std::make_unique<StationTask>(
       *controller_, *drives_, sim_.get(), *channels_,
       settings_.drives.position_reference == config::PositionReference::kParkingPose, &plan_);
+  for (const sim::SimFault& f : settings_.sim_faults) {
+    if (!task_->schedule_sim_fault(f)) {
+      throw std::invalid_argument("--sim-fault: at most " +
+                                  std::to_string(SimFaultSchedule::kCapacity) +
+                                  " faults can be scheduled at once");
+    }
+  }
   const controller::Mode start =
       settings_.start_mode.value_or(sim_ ? controller::Mode::kHold : controller::Mode::kDisabled);
   if (start != controller::Mode::kDisabled) {
@@ -130,6 +142,14 @@ ControlLoop::StartResult Station::start() {
 }
 
 bool Station::post(const controller::Command& command) noexcept {
+  return channels_->commands.push(command);
+}
+
+bool Station::post_sim_fault(sim::SimFault fault, controller::Command command) noexcept {
+  fault.id = next_sim_fault_id_++;
+  command.kind = controller::CommandKind::kSimFault;
+  command.sim_fault_id = fault.id;
+  if (!channels_->sim_faults.push(fault)) return false;
   return channels_->commands.push(command);
 }
 

@@ -15,6 +15,7 @@
 #include "control/rt/station_channels.hpp"
 #include "control/rt/station_task.hpp"
 #include "control/sim/robot_dynamics_params.hpp"
+#include "control/sim/sim_fault.hpp"
 #include "control/sim/simulated_robot.hpp"
 
 namespace krhr::can {
@@ -41,6 +42,9 @@ struct StationSettings {
   // disabled. Unset: hold in simulation, disabled with real drives (enable explicitly).
   std::optional<controller::Mode> start_mode;
   std::size_t sample_ring_capacity = 8192;
+  // Faults to rehearse (--sim-fault), each at its session time; simulation only: with real
+  // drives the station refuses to start (std::invalid_argument).
+  std::vector<sim::SimFault> sim_faults;
 };
 
 // The control side of krhr, set up and owned in one place: buses (SocketCAN or the simulated
@@ -76,6 +80,9 @@ class Station {
 
   // Posts a command as the server would (single producer: callers serialise).
   bool post(const controller::Command& command) noexcept;
+  // Stages `fault` and posts the kSimFault command naming it (command.sim_fault_id =
+  // fault.id): what the server does for `sim_fault`. Callers serialise, as for post().
+  bool post_sim_fault(sim::SimFault fault, controller::Command command) noexcept;
 
   [[nodiscard]] StationChannels& channels() noexcept { return *channels_; }
   [[nodiscard]] const kin::Geometry& geometry() const noexcept { return settings_.geometry; }
@@ -111,6 +118,7 @@ class Station {
   std::unique_ptr<ControlLoop> loop_;
   std::unique_ptr<ControlLoop> stepped_loop_;
   bool threaded_ = false;
+  std::uint64_t next_sim_fault_id_ = 1;
 };
 
 }  // namespace krhr::rt

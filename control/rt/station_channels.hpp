@@ -7,6 +7,7 @@
 #include "control/rt/seqlock.hpp"
 #include "control/rt/spsc_ring.hpp"
 #include "control/rt/state_snapshot.hpp"
+#include "control/sim/sim_fault.hpp"
 
 namespace krhr::rt {
 
@@ -20,6 +21,8 @@ struct StationChannels {
   SpscRing<trajectory::PlannedPath> paths{4};
   // server -> control: parameter updates, pushed before the kSetParams naming them.
   SpscRing<controller::ParamUpdate> param_updates{4};
+  // server -> control: faults to inject in simulation, pushed before the kSimFault naming them.
+  SpscRing<sim::SimFault> sim_faults{8};
   SpscRing<controller::CommandResult> results{256};  // control -> server
   SpscRing<Event> events_for_store{1024};            // control -> logger
   SpscRing<Event> events_for_server{1024};           // control -> server

@@ -82,10 +82,14 @@ void StationTask::collect(const CycleInfo& info, controller::DriveFeedback& fb) 
     fb.faulted[j] = d.drive_fault();
     fb.emcy_code[j] = d.emcy_code;
     fb.emcy_text[j] = d.emcy_code != 0 ? canopen::emcy_code_text(d.emcy_code) : std::string_view{};
+    fb.lost[j] = d.host_fault();
     silent = silent || d.host_fault();
   }
   fb.silent = silent;
-  fb.bus_fault = drives_.bus_fault();
+  const int off = drives_.first_bus_off();
+  fb.bus_fault = off >= 0;
+  fb.bus_fault_name =
+      off >= 0 ? drives_.bus_name(static_cast<std::size_t>(off)) : std::string_view{};
   fb.positions_known = drives_.positions_referenced();
   fb.overruns = info.timing != nullptr ? info.timing->overruns : 0;
 }
@@ -96,9 +100,11 @@ void StationTask::apply_commands(double t_s) noexcept {
   for (int n = 0; n < 16 && channels_.commands.pop(c); ++n) {
     controller::CommandResult r;
     r.id = c.id;
-    if (c.kind == controller::CommandKind::kSimHand ||
-        c.kind == controller::CommandKind::kSimHandSpring ||
-        c.kind == controller::CommandKind::kSimHandRelease) {
+    if (c.kind == controller::CommandKind::kSimFault) {
+      apply_sim_fault(c, r);
+    } else if (c.kind == controller::CommandKind::kSimHand ||
+               c.kind == controller::CommandKind::kSimHandSpring ||
+               c.kind == controller::CommandKind::kSimHandRelease) {
       if (sim_ == nullptr) {
         r.set(controller::CommandStatus::kRefused, "name", "sim_hand exists only in simulation");
       } else {
@@ -133,6 +139,22 @@ void StationTask::apply_commands(double t_s) noexcept {
       controller_.command(c, t_s, r, sink);
     }
     (void)channels_.results.push(r);
+  }
+}
+
+void StationTask::apply_sim_fault(const controller::Command& c,
+                                  controller::CommandResult& r) noexcept {
+  // The fault was pushed before its command: take faults until the one it names.
+  while (staged_fault_.id != c.sim_fault_id && channels_.sim_faults.pop(staged_fault_)) {
+  }
+  if (sim_ == nullptr) {
+    r.set(controller::CommandStatus::kRefused, "name",
+          "sim_fault exists only in simulation: this station runs real drives");
+  } else if (staged_fault_.id != c.sim_fault_id) {
+    r.set(controller::CommandStatus::kRefused, "name", "the fault to inject did not arrive");
+  } else if (!sim_faults_.add(staged_fault_, c.actor)) {
+    r.set(controller::CommandStatus::kRefused, "name",
+          "16 simulated faults are pending or active already; wait until they have ended");
   }
 }
 
@@ -245,6 +267,7 @@ void StationTask::cycle(const CycleInfo& info) noexcept {
   forward_drive_events(t_s);
   apply_commands(t_s);
   Sink sink(*this);
+  if (sim_ != nullptr) sim_faults_.advance(t_s, *sim_, sink);
   controller_.cycle(t_s, info.period_s, feedback_, output_, sink);
   apply_drive_request(output_.drives);
   (void)drives_.send_commands(

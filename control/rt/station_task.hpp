@@ -6,6 +6,7 @@
 #include "control/canopen/drive_set.hpp"
 #include "control/controller/controller.hpp"
 #include "control/rt/control_loop.hpp"
+#include "control/rt/sim_fault_schedule.hpp"
 #include "control/rt/station_channels.hpp"
 #include "control/sim/simulated_robot.hpp"
 
@@ -28,6 +29,10 @@ class StationTask final : public CycleTask {
   void cycle(const CycleInfo& info) noexcept override;
 
   [[nodiscard]] std::uint64_t cycles() const noexcept { return cycles_; }
+  // Before the loop starts (simulation only): a fault to inject at its time (--sim-fault).
+  bool schedule_sim_fault(const sim::SimFault& fault) noexcept {
+    return sim_ != nullptr && sim_faults_.add(fault, Actor::kSystem);
+  }
 
  private:
   class Sink;
@@ -35,6 +40,7 @@ class StationTask final : public CycleTask {
   void forward_drive_events(double t_s) noexcept;
   void apply_commands(double t_s) noexcept;
   void apply_drive_request(controller::DriveRequest request) noexcept;
+  void apply_sim_fault(const controller::Command& c, controller::CommandResult& r) noexcept;
   void publish(const CycleInfo& info, double t_s) noexcept;
   void emit(const Event& e) noexcept;
 
@@ -44,6 +50,8 @@ class StationTask final : public CycleTask {
   StationChannels& channels_;
   bool reference_at_parking_;
   controller::DriveFeedback feedback_;
+  SimFaultSchedule sim_faults_;
+  sim::SimFault staged_fault_;
   controller::ControllerOutput output_;
   controller::DriveRequest last_request_ = controller::DriveRequest::kDisable;
   bool enable_accepted_ = false;

@@ -6,3 +6,4 @@ krhr_add_gtest(NAME playback_test SOURCES playback_test.cpp LIBS krhr_station kr
 krhr_add_gtest(NAME station_bus_timing_test SOURCES bus_timing_test.cpp LIBS krhr_station)
 krhr_add_gtest(NAME support_test SOURCES support_test.cpp LIBS krhr_station)
 krhr_add_gtest(NAME fault_explained_test SOURCES fault_explained_test.cpp LIBS krhr_station)
+krhr_add_gtest(NAME sim_fault_test SOURCES sim_fault_test.cpp LIBS krhr_station krhr_alloc_counter)
