@@ -14,13 +14,17 @@ namespace {
 using controller::CommandKind;
 using nlohmann::json;
 
-constexpr std::array<std::string_view, 24> kNames{
+constexpr std::array<std::string_view, 25> kNames{
     "set_mode",      "reset_fault",     "estop",           "set_param",
     "gripper",       "sim_hand",        "take_control",    "jog",
     "heartbeat",     "record_waypoint", "update_waypoint", "delete_waypoint",
     "move_waypoint", "new_program",     "save_program",    "load_program",
     "play",          "pause",           "resume",          "stop",
-    "step",          "set_speed",       "move_to_start",   "undo"};
+    "step",          "set_speed",       "move_to_start",   "undo",
+    "sim_fault"};
+
+// The longest sim_fault spec accepted (the longest form with a long bus name fits easily).
+constexpr std::size_t kMaxSimFaultSpecBytes = 200;
 
 // Bounds of what a client may ask for; the controller clamps jog to its live limits.
 constexpr double kMaxJogSpeed_m_s = 1.0;
@@ -540,6 +544,26 @@ ParseOutcome parse_command(const json& message, const ParseContext& context) {
     }
     cmd.kind = CommandKind::kGripper;
     cmd.value = value;
+  } else if (name == "sim_fault") {
+    if (!context.simulated) {
+      k.fail("refused", "name",
+             "sim_fault exists only in simulation: this station runs real drives (--can), "
+             "no fault is injected into them");
+      return fail_with(k);
+    }
+    if (!k.only_keys(args, {"spec"})) return fail_with(k);
+    const auto spec = args.find("spec");
+    if (spec == args.end() || !spec->is_string() || spec->get<std::string>().empty() ||
+        spec->get<std::string>().size() > kMaxSimFaultSpecBytes) {
+      k.invalid("args.spec",
+                "args.spec must be a fault spec of 1.." + std::to_string(kMaxSimFaultSpecBytes) +
+                    " bytes, one of: drive:<bus>:<node>:emcy[@t], silent:<bus>:<node>[@t], "
+                    "busoff:<bus>[@t], encoder_noise[:<bus>:<node>][@t], "
+                    "torque_saturation[:<bus>:<node>][@t]");
+      return fail_with(k);
+    }
+    out.target = ParsedCommand::Target::kSimFault;
+    out.sim_fault_spec = spec->get<std::string>();
   } else if (name == "sim_hand") {
     if (!context.simulated) {
       k.fail("refused", "name", "sim_hand exists only in simulation");

@@ -47,12 +47,15 @@ struct ParsedCommand {
     kController,   // `command` goes to the control thread
     kTakeControl,  // handled by the server (operator lease)
     kTeach,        // handled by the teach session (program editing, path planning); `teach`
+    kSimFault,     // a fault to rehearse in simulation: the server parses `sim_fault_spec`
+                   // against the drive plan, stages it and sends kSimFault to the control thread
   };
   std::uint64_t id = 0;  // the client's id
   std::string name;
   Target target = Target::kController;
   controller::Command command;  // `id` left 0: the server assigns its own
   TeachArgs teach;
+  std::string sim_fault_spec;  // sim_fault: args.spec as sent
 };
 
 struct ParseOutcome {

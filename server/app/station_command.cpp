@@ -15,6 +15,7 @@
 #include "control/config/sim_config.hpp"
 #include "control/config/support_check.hpp"
 #include "control/rt/station.hpp"
+#include "control/sim/sim_fault.hpp"
 #include "server/api/param_restore.hpp"
 #include "server/api/param_set_routes.hpp"
 #include "server/api/session_routes.hpp"
@@ -210,6 +211,13 @@ int run_station(std::span<const std::string_view> args) {
                                       ? locate_data_path("config/robot.json").string()
                                       : options.config_path;
   rt::StationSettings settings = settings_from(options, config_path);
+  try {
+    for (const std::string& spec : options.sim_faults)
+      settings.sim_faults.push_back(sim::parse_sim_fault(spec, settings.drives));
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "krhr: --sim-fault: " << e.what() << "\n\n" << station_usage();
+    return 2;
+  }
   const std::filesystem::path db_path = options.db_path.empty()
                                             ? store::default_database_path()
                                             : std::filesystem::path(options.db_path);
@@ -226,6 +234,10 @@ int run_station(std::span<const std::string_view> args) {
             << canopen::format_bus_plan(station.bus_plan());
   for (const auto& line : station.bring_up_report().lines)
     std::cout << "  " << line << "\n";
+  for (const sim::SimFault& f : station.settings().sim_faults) {
+    std::cout << "krhr: simulation: will inject " << sim::describe(f)
+              << (f.at_s < 0 ? " at once" : "") << "\n";
+  }
 
   // Opening the session checks the file and closes a crashed predecessor; retention follows, so
   // it never sees an open session but the new one (which it never deletes).

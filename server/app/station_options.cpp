@@ -166,6 +166,14 @@ options:
   --start-mode MODE    hold (enable the drives and hold the robot where it rests) or disabled;
                        default: hold in simulation, disabled with real drives
   --print-hz HZ        print the platform pose on stdout HZ times a second (default 1, 0 = never)
+  --sim-fault SPEC     simulation only: a fault to rehearse (repeatable), at t seconds after
+                       the start or at once without @t; SPEC is one of
+                         drive:<bus>:<node>:emcy[@t]   EMCY 0x2310, the drive faults
+                         silent:<bus>:<node>[@t]       the node is silent for 1 s
+                         busoff:<bus>[@t]              the bus is off for 1 s
+                         encoder_noise[:<bus>:<node>][@t]      spurious counts for 1 s
+                         torque_saturation[:<bus>:<node>][@t]  torque capped for 2 s
+                       e.g. drive:can1:2:emcy@3.0, busoff:can2@4, encoder_noise
   --help               this text
 )";
 }
@@ -256,6 +264,10 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
       if (o.start_mode != "hold" && o.start_mode != "disabled") {
         throw UsageError("--start-mode must be hold or disabled, not '" + o.start_mode + "'");
       }
+    } else if (arg == "--sim-fault") {
+      const std::string_view spec = next();
+      if (spec.empty()) throw UsageError("--sim-fault needs a fault spec");
+      o.sim_faults.emplace_back(spec);
     } else if (arg == "--print-hz") {
       o.print_hz = parse_number(arg, next(), 0.0, 1000.0);
     } else {
@@ -264,6 +276,11 @@ StationOptions parse_station_options(std::span<const std::string_view> args) {
   }
   if (sim_given && !o.can_buses.empty()) {
     throw UsageError("--sim and --can exclude each other");
+  }
+  if (!o.sim_faults.empty() && !o.can_buses.empty()) {
+    throw UsageError(
+        "--sim-fault exists only in simulation: with --can the station runs real drives, and "
+        "no fault is injected into them (leave out --can to rehearse on the simulated robot)");
   }
   if (o.tls_cert.empty() != o.tls_key.empty()) {
     throw UsageError("--tls-cert and --tls-key go together (the certificate and its key)");

@@ -42,6 +42,9 @@ struct StationOptions {
   // --allow-host NAME and --allow-origin ORIGIN, each repeatable (server::OriginPolicy)
   std::vector<std::string> allowed_hosts;
   std::vector<std::string> allowed_origins;
+  // --sim-fault SPEC, repeatable: faults to rehearse (sim::parse_sim_fault, checked against
+  // the drive plan once the configuration is read); simulation only
+  std::vector<std::string> sim_faults;
   bool help = false;
 };
 

@@ -313,6 +313,7 @@ void StationServer::on_ws_message(const std::shared_ptr<WebSocketSession>& s,
     });
     return;
   }
+  if (pc.target == ParsedCommand::Target::kSimFault) return sim_fault(s, pc);
   controller::Command command = pc.command;
   command.actor = is_operator ? rt::Actor::kOperator : rt::Actor::kViewer;
   if (stop_by_viewer) {
@@ -402,6 +403,46 @@ void StationServer::submit(controller::Command command, CommandDone done) {
   {
     std::lock_guard lock(mutex_);
     if (enqueue_locked(command, done)) return;
+  }
+  CommandOutcome o;
+  o.kind = CommandOutcome::Kind::kQueueFull;
+  done(o);
+}
+
+void StationServer::sim_fault(const std::shared_ptr<WebSocketSession>& s, const ParsedCommand& pc) {
+  sim::SimFault fault;
+  try {
+    fault = sim::parse_sim_fault(pc.sim_fault_spec, station_.settings().drives);
+  } catch (const std::invalid_argument& e) {
+    return send_error(s, {pc.id, "invalid", "args.spec", e.what()});
+  }
+  const std::string what = sim::describe(fault);
+  controller::Command command;
+  command.kind = controller::CommandKind::kSimFault;
+  command.actor = rt::Actor::kOperator;  // the lease holder: only the operator gets here
+  CommandDone done = [this, s, id = pc.id, what](const CommandOutcome& o) {
+    if (o.kind == CommandOutcome::Kind::kTimeout) {
+      return send_error(s, {id, "timeout", "",
+                            "the control loop did not answer within " +
+                                std::to_string(config_.command_timeout.count()) + " ms"});
+    }
+    if (o.kind == CommandOutcome::Kind::kQueueFull) {
+      return send_error(s, {id, "busy", "", "the command queue is full; try again"});
+    }
+    if (o.result.status != controller::CommandStatus::kOk) {
+      return send_error(s, {id, std::string(result_code(o.result.status)), "",
+                            std::string(o.result.message_view())});
+    }
+    s->send(std::make_shared<const std::string>(
+        encode_ack(id, {{"simulation", true}, {"fault", what}})));
+  };
+  log("simulation: client " + std::to_string(s->id()) + " (" + s->remote() + ") injects " + what);
+  {
+    // The fault and its command are pushed under one lock, like parameter updates.
+    std::lock_guard lock(mutex_);
+    fault.id = next_sim_fault_id_++;
+    command.sim_fault_id = fault.id;
+    if (channels_.sim_faults.push(fault) && enqueue_locked(command, done)) return;
   }
   CommandOutcome o;
   o.kind = CommandOutcome::Kind::kQueueFull;

@@ -36,6 +36,8 @@ class context;
 
 namespace krhr::server {
 
+struct ParsedCommand;
+
 class FoxgloveHub;
 class Listener;
 class WebSocketSession;
@@ -146,6 +148,8 @@ class StationServer final : private SessionHost, private ApiBackend {
   // Assigns the command its id, records `done` and pushes it; false when the ring is full.
   bool enqueue_locked(controller::Command& command, const CommandDone& done);
   void take_control(const std::shared_ptr<WebSocketSession>& s, std::uint64_t client_command_id);
+  // sim_fault from the operator: the spec parsed against the drive plan, staged, applied.
+  void sim_fault(const std::shared_ptr<WebSocketSession>& s, const ParsedCommand& pc);
   void stop_motion_of_lost_operator(std::string& line);
   void broadcast(const std::string& message);
   void broadcast_lease(std::string_view text);
@@ -191,6 +195,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   controller::ParamSet params_;
   controller::ParamSet param_defaults_;
   std::uint64_t next_param_update_id_ = 1;
+  std::uint64_t next_sim_fault_id_ = 1;
   std::unordered_map<std::uint64_t, Pending> pending_;
   std::uint64_t next_command_id_ = 1;
   std::vector<clockid_t> thread_clocks_;

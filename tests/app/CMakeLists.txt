@@ -19,7 +19,8 @@ endforeach()
 
 # The station's safety against bad configurations, second processes, full disks and clients
 # that never read (issue 13): the binary as child processes.
-foreach(name config_refusal_test store_owner_test full_disk_test bounded_reads_test)
+foreach(name config_refusal_test store_owner_test full_disk_test bounded_reads_test
+             sim_fault_rehearsal_test)
   krhr_add_gtest(NAME ${name} SOURCES ${name}.cpp
                  LIBS krhr_store nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
   target_compile_definitions(${name} PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>")
