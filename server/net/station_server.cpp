@@ -228,10 +228,17 @@ std::string StationServer::on_ws_open(const std::shared_ptr<WebSocketSession>& s
     log("operator lease to client " + std::to_string(s->id()) + " (" + s->remote() + ")");
   // Posted: it follows the hello.
   s->send(std::make_shared<const std::string>(teach_->program_message()));
-  const json sim =
-      simulated_ ? json{{"hand_max_force_N", station_.settings().physics.hand_max_force_N},
-                        {"hand_max_torque_Nm", station_.settings().physics.hand_max_torque_Nm}}
-                 : json(nullptr);
+  json sim = nullptr;
+  if (simulated_) {
+    // The buses and nodes a fault to rehearse (sim_fault) may name, in plan order.
+    json buses = json::array();
+    for (const auto& b : station_.settings().drives.buses)
+      buses.push_back({{"name", b.name}, {"nodes", b.nodes}});
+    sim = {{"hand_max_force_N", station_.settings().physics.hand_max_force_N},
+           {"hand_max_torque_Nm", station_.settings().physics.hand_max_torque_Nm},
+           {"fault_buses", buses},
+           {"fault_forms", sim::sim_fault_forms()}};
+  }
   return encode_hello(role, robot_json_, params, param_defaults_, simulated_, sim, lease_key);
 }
 

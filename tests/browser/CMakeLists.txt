@@ -5,7 +5,8 @@
 # node_modules missing outside CI (under CI=... that is a failure), or a server feature the
 # scenario needs is not there yet (the test prints which).
 find_program(KRHR_NODE node)
-set(KRHR_BROWSER_SCENARIOS load tune teach review viewer reconnect pages stop params tls)
+set(KRHR_BROWSER_SCENARIOS load tune teach review viewer reconnect pages stop params tls
+                            rehearse)
 foreach(scenario IN LISTS KRHR_BROWSER_SCENARIOS)
   if(KRHR_NODE)
     add_test(NAME browser_${scenario}

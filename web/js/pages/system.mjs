@@ -1,14 +1,25 @@
 // System: drives and their CiA 402 states, bus load per bus, loop timing, telemetry of this
-// client, connected clients and the software version (GET /api/status).
+// client, connected clients and the software version (GET /api/status); in simulation, faults
+// to rehearse (sim_fault).
 import uPlot from 'uplot';
-import { esc, mount, setText } from '../dom.mjs';
+import { esc, mount, setHidden, setText } from '../dom.mjs';
 import { fixed, pct } from '../format.mjs';
 import { onFrame } from '../frame_loop.mjs';
 import { get } from '../rest.mjs';
+import { reportRefusal, toast } from '../toast.mjs';
 
 const HISTORY_S = 120;
 const SAMPLE_MS = 250;
 const BUS_LIMIT = 0.9; // the station refuses a drive plan above 90 %
+
+// The faults a rehearsal offers (sim_fault specs: kind, whether it names a drive or a bus).
+const FAULT_KINDS = [
+  { kind: 'drive', label: 'drive fault, EMCY 0x2310 (30)', target: 'drive', suffix: ':emcy' },
+  { kind: 'silent', label: 'silent drive, 1 s (31)', target: 'drive', suffix: '' },
+  { kind: 'busoff', label: 'bus-off, 1 s (32)', target: 'bus', suffix: '' },
+  { kind: 'encoder_noise', label: 'encoder noise, 1 s (14)', target: 'drive', suffix: '' },
+  { kind: 'torque_saturation', label: 'torque saturation, 2 s (20)', target: 'drive', suffix: '' },
+];
 
 const driveClass = (d) => (d.fault ? 'bad' : !d.fresh ? 'warn' : d.state === 'operation enabled' ? 'ok' : '');
 
@@ -46,6 +57,17 @@ export class SystemPage {
           <div class="card"><div class="card-head"><h2>Connected clients</h2><span class="right muted" data-ref="clientCount"></span></div>
             <table><thead><tr><th>id</th><th>role</th><th>address</th><th class="r">dropped</th></tr></thead>
             <tbody data-ref="clients"><tr><td colspan="4" class="muted">–</td></tr></tbody></table></div>
+          <div class="card" data-ref="rehearsal"><div class="card-head"><h2>Rehearse a fault</h2><span class="badge">simulation</span></div>
+            <p class="muted" data-ref="rehearsalNote">Injects a fault into the simulated drives or buses; the station reacts as to the real one: fault code and text, damped stop, a black box in the session. Then reset the fault on Operate.</p>
+            <div data-ref="rehearsalForm">
+              <dl class="kv">
+                <dt><label for="sim-fault-kind">fault</label></dt><dd><select id="sim-fault-kind" data-ref="faultKind" style="max-width:100%">${FAULT_KINDS.map((k) => `<option value="${k.kind}">${esc(k.label)}</option>`).join('')}</select></dd>
+                <dt><label for="sim-fault-target">where</label></dt><dd><select id="sim-fault-target" data-ref="faultTarget" style="max-width:100%"></select></dd>
+                <dt><label for="sim-fault-at">at session time (s)</label></dt><dd><input id="sim-fault-at" type="number" min="0" step="0.5" data-ref="faultAt" placeholder="now"></dd>
+              </dl>
+              <div class="row" style="margin-top:8px"><button type="button" data-ref="faultInject">Inject (simulation)</button>
+                <span class="mono muted" data-ref="faultSpec"></span></div>
+            </div></div>
           <div class="card"><div class="card-head"><h2>Station</h2></div>
             <dl class="kv">
               <dt>software version</dt><dd data-ref="version">–</dd>
@@ -58,7 +80,16 @@ export class SystemPage {
     this.plot = null;
     setInterval(() => this.#sample(), SAMPLE_MS);
     setInterval(() => { if (this.visible) this.#poll(); }, 2000);
+    this.faultBuses = [];
+    this.refs.faultKind.addEventListener('change', () => this.#fillTargets());
+    this.refs.faultTarget.addEventListener('change', () => this.#showSpec());
+    this.refs.faultAt.addEventListener('input', () => this.#showSpec());
+    this.refs.faultInject.addEventListener('click', () => this.#inject());
+    model.addEventListener('role', () => this.#rehearsalState());
     model.addEventListener('hello', (e) => {
+      this.faultBuses = e.detail.sim?.fault_buses ?? [];
+      this.#fillTargets();
+      this.#rehearsalState();
       setText(this.refs.version, e.detail.version);
       setText(this.refs.simulated, e.detail.simulated ? 'simulated' : 'real drives');
       setText(this.refs.protocol, String(e.detail.protocol));
@@ -70,6 +101,53 @@ export class SystemPage {
       last = now;
       this.#render(s);
     });
+  }
+
+  // Offered only in simulation; with real drives the card says why it is not there.
+  #rehearsalState() {
+    const simulated = this.model.simulated;
+    setHidden(this.refs.rehearsalForm, !simulated);
+    setText(this.refs.rehearsalNote, simulated
+      ? 'Injects a fault into the simulated drives or buses; the station reacts as to the real one: fault code and text, damped stop, a black box in the session. Then reset the fault on Operate.'
+      : 'Only in simulation: this station runs real drives, into which no fault is injected.');
+    this.refs.faultInject.disabled = !simulated || !this.model.isOperator;
+    this.refs.faultInject.title = this.model.isOperator ? '' : 'needs the operator lease';
+  }
+
+  #fillTargets() {
+    const kind = FAULT_KINDS.find((k) => k.kind === this.refs.faultKind.value) ?? FAULT_KINDS[0];
+    const options = [];
+    let joint = 0;
+    for (const bus of this.faultBuses) {
+      if (kind.target === 'bus') options.push(`<option value="${esc(bus.name)}">${esc(bus.name)}</option>`);
+      for (const node of bus.nodes) {
+        const name = `th_${Math.floor(joint / 3) + 1}${(joint % 3) + 1}`;
+        if (kind.target === 'drive') options.push(`<option value="${esc(`${bus.name}:${node}`)}">${esc(`${bus.name} node ${node} (${name})`)}</option>`);
+        joint += 1;
+      }
+    }
+    this.refs.faultTarget.innerHTML = options.join('');
+    this.#showSpec();
+  }
+
+  #spec() {
+    const kind = FAULT_KINDS.find((k) => k.kind === this.refs.faultKind.value) ?? FAULT_KINDS[0];
+    const at = this.refs.faultAt.value.trim();
+    return `${kind.kind}:${this.refs.faultTarget.value}${kind.suffix}${at === '' ? '' : `@${at}`}`;
+  }
+
+  #showSpec() {
+    setText(this.refs.faultSpec, this.#spec());
+  }
+
+  async #inject() {
+    const spec = this.#spec();
+    try {
+      const ack = await this.connection.send('sim_fault', { spec });
+      toast(`Simulation: ${ack.fault ?? spec}`, 'info');
+    } catch (e) {
+      reportRefusal('Rehearse a fault', e);
+    }
   }
 
   show() {
