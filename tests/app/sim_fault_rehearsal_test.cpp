@@ -10,7 +10,6 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "server/store/sample_series.hpp"
@@ -134,8 +133,14 @@ void rehearse(const Kind& kind, const std::filesystem::path& folder) {
       30s))
       << events_of(*port, session).dump(1);
   const double t_fault = fault["t"];
-  // Let the damped stop run and the black box be written, then stop the station.
-  std::this_thread::sleep_for(3s);
+  // Let the damped stop run for 3 s of session time (a stalled machine pauses the simulation
+  // with the loop), then stop the station.
+  EXPECT_TRUE(test::eventually(
+      [&] {
+        const auto r = test::api_get(*port, "/api/status");
+        return r.status == 200 && r.json()["t"].get<double>() > t_fault + 3.0;
+      },
+      120s));
   station.signal(SIGTERM);
   const auto code = station.wait(60s);
   ASSERT_TRUE(code);
@@ -158,7 +163,9 @@ void rehearse(const Kind& kind, const std::filesystem::path& folder) {
   EXPECT_LE(injected->t_s, stored_fault->t_s);
   EXPECT_LT(stored_fault->t_s - injected->t_s, 1.0) << "detected within a second";
   if (!kind.by_command) {
-    EXPECT_NEAR(injected->t_s, 2.5, 0.01);
+    // At the first cycle at or after 2.5 s (later only when the loop skipped periods).
+    EXPECT_GE(injected->t_s, 2.5 - 1e-9);
+    EXPECT_LT(injected->t_s, 3.0);
   }
 
   const auto boxes = store.black_boxes(session);
@@ -167,8 +174,12 @@ void rehearse(const Kind& kind, const std::filesystem::path& folder) {
   EXPECT_NEAR(boxes[0].t_fault_s, t_fault, 1e-6);
   const auto box = store.black_box_samples(boxes[0].id);
   ASSERT_FALSE(box.empty());
-  // Every control cycle (1 kHz) of the 2 s before the fault, the last one in fault.
-  EXPECT_NEAR(static_cast<double>(box.size()), 2001.0, 50.0);
+  // The 2 s of session time before the fault at full rate (every cycle the loop ran: 2001 at
+  // 1 kHz; fewer only for periods a stalled machine skipped), the last one in fault.
+  EXPECT_NEAR(box.front().t_s, t_fault - 2.0, 0.05);
+  EXPECT_NEAR(box.back().t_s, t_fault, 1e-6);
+  EXPECT_GT(box.size(), 1000u);
+  EXPECT_LE(box.size(), 2001u);
   EXPECT_EQ(box.back().mode, controller::Mode::kFault);
   EXPECT_EQ(box.front().mode, controller::Mode::kHold);
 

@@ -21,7 +21,10 @@ export async function run({ station, newPage, shot, restartStation }) {
   await waitFor(async () => (await page.evaluate(() => window.krhr.connection.stateCount)) > seq0 + 20, 'states again');
   check(!(await page.isVisible('#banner-offline')), 'the banner goes away after the reconnection', `station ${again.base}`);
   check(await page.isEnabled('#hdr-stop'), 'the page is the operator again');
-  // Failed connection attempts while the server was down log console errors; those are expected.
-  const real = (await realProblems(again, problems, note)).filter((p) => !/WebSocket connection to .* failed/.test(p));
+  // Failed connection attempts while the server was down log console errors; those are expected
+  // (the WebSocket's, and a REST poll such as the store banner's /api/status every 3 s that
+  // happened to fall into the down time).
+  const real = (await realProblems(again, problems, note)).filter((p) => !/WebSocket connection to .* failed/.test(p)
+    && !/ERR_CONNECTION_REFUSED/.test(p));
   check(real.length === 0, 'no other console errors', real.join(' | '));
 }
