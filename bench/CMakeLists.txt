@@ -23,7 +23,8 @@ add_executable(krhr_latency latency_check.cpp)
 target_link_libraries(krhr_latency PRIVATE krhr_station krhr_build_flags)
 target_include_directories(krhr_latency PRIVATE ${PROJECT_SOURCE_DIR})
 
-# krhr_csv_export_bench: the CSV export of a 10-minute session at 250 Hz against `sqlite3 -csv`.
+# krhr_csv_export_bench: the CSV export of a 10-minute session at 250 Hz against `sqlite3 -csv`,
+# in the store and over HTTP from the station (the krhr binary of the same tree).
 # krhr_make_session: a made-up session of any length for bench/review_bench.mjs.
 foreach(tool krhr_csv_export_bench krhr_make_session)
   string(REPLACE "krhr_" "" source ${tool})
@@ -31,3 +32,6 @@ foreach(tool krhr_csv_export_bench krhr_make_session)
   target_link_libraries(${tool} PRIVATE krhr_store krhr_kinematics krhr_build_flags)
   target_include_directories(${tool} PRIVATE ${PROJECT_SOURCE_DIR})
 endforeach()
+add_dependencies(krhr_csv_export_bench krhr)
+target_compile_definitions(krhr_csv_export_bench PRIVATE KRHR_BINARY="$<TARGET_FILE:krhr>"
+                                                         KRHR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
