@@ -649,7 +649,7 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
           [this, id, range, fields = std::move(fields), max_points, with_mode, columns, ticket](
               store::SessionStore& s, const HttpRequest& head) {
             // Counted before anything is read: a response never holds more than its cap.
-            const std::size_t rows = std::min(max_points, s.sample_rows(id, range.from, range.to));
+            const std::size_t rows = s.sample_rows(id, range.from, range.to, max_points);
             if (rows * columns > options.max_sample_values) {
               throw invalid("max_points",
                             std::to_string(rows) + " rows of " + std::to_string(columns) +

@@ -205,11 +205,16 @@ std::optional<SampleSeries> overview_samples(Database& db,
 }
 }  // namespace
 
-std::size_t SessionStore::sample_rows(std::int64_t id, double from_t, double to_t) {
+std::size_t SessionStore::sample_rows(std::int64_t id, double from_t, double to_t,
+                                      std::size_t limit) {
   check_range(from_t, to_t);
   require_session(id);
-  Statement count(db_, "SELECT COUNT(*) FROM samples WHERE session_id = ? AND t >= ? AND t <= ?");
-  count.bind(1, id).bind(2, from_t).bind(3, to_t).step();
+  Statement count(db_,
+                  "SELECT COUNT(*) FROM (SELECT 1 FROM samples WHERE session_id = ? AND t >= ?"
+                  " AND t <= ? LIMIT ?)");
+  const auto most = static_cast<std::int64_t>(
+      std::min<std::size_t>(limit, std::numeric_limits<std::int64_t>::max()));
+  count.bind(1, id).bind(2, from_t).bind(3, to_t).bind(4, most).step();
   return static_cast<std::size_t>(count.column_int64(0));
 }
 

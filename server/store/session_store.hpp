@@ -95,8 +95,10 @@ class SessionStore {
   [[nodiscard]] std::vector<rt::Sample> black_box_samples(std::int64_t black_box_id);
 
   // --- samples (sample_queries.cpp) ---
-  // How many samples have from_t <= t <= to_t (a count on the index: cheap).
-  [[nodiscard]] std::size_t sample_rows(std::int64_t id, double from_t, double to_t);
+  // How many samples have from_t <= t <= to_t, counting no further than `limit`: the smaller
+  // of the two. Cheap on any range (a count of a whole hour on the index takes a while).
+  [[nodiscard]] std::size_t sample_rows(std::int64_t id, double from_t, double to_t,
+                                        std::size_t limit);
   // Samples with from_t <= t <= to_t (infinite bounds allowed) of the field groups named
   // (field_groups.hpp; none = all), min/max-decimated to at most max_points rows when there
   // are more (0 = no limit; otherwise >= 2). See MinMaxDecimator.
