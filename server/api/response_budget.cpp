@@ -51,8 +51,10 @@ ResponseBudget::Usage ResponseBudget::usage() const {
 }
 
 StreamedResponse streamed_json(const HttpRequest& head, http::status status, std::string body,
-                               ResponseBudget::Ticket ticket, std::size_t piece_bytes) {
+                               ResponseBudget::Ticket ticket, std::size_t piece_bytes,
+                               std::size_t send_buffer_bytes) {
   StreamedResponse res;
+  res.send_buffer_bytes = send_buffer_bytes;
   res.head = HttpResponse{status, head.version()};
   res.head.set(http::field::server, "krhr/" KRHR_VERSION);
   res.head.set(http::field::content_type, "application/json");

@@ -47,9 +47,11 @@ class ResponseBudget {
 };
 
 // `body` (JSON) sent in pieces of `piece_bytes` (chunked), holding `ticket` until it is sent
-// or the connection ends; the headers as json_response() sets them.
+// or the connection ends; the headers as json_response() sets them. `send_buffer_bytes`: see
+// StreamedResponse (the caller counts twice as much in the ticket).
 [[nodiscard]] StreamedResponse streamed_json(const HttpRequest& head, http::status status,
                                              std::string body, ResponseBudget::Ticket ticket,
-                                             std::size_t piece_bytes = 64 * 1024);
+                                             std::size_t piece_bytes = 64 * 1024,
+                                             std::size_t send_buffer_bytes = 0);
 
 }  // namespace krhr::server

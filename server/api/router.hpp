@@ -1,6 +1,7 @@
 #pragma once
 
 #include <boost/beast/http.hpp>
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -20,10 +21,18 @@ using HttpResponse = http::response<http::string_body>;
 // the headers went out and for every further piece once the previous one was written; `next`
 // answers through the callback, later and from any thread. `more` = false ends the body; `ok` =
 // false aborts it (the connection is closed, the client sees a truncated body).
+//
+// `send_buffer_bytes`: the socket send buffer (SO_SNDBUF) the body streams through, when it is
+// larger than the connection's own (ServerConfig::send_buffer_bytes, small so that telemetry
+// never queues up); back to the connection's once the body is sent. A body larger than a few
+// tens of KiB through the small buffer crawls at about 2 MB/s on loopback (every few KiB
+// waits for the peer's delayed ACK), so heavy responses set it. The kernel holds up to twice
+// this much: whoever sets it counts that in its memory budget. 0: the connection's.
 struct StreamedResponse {
   using Piece = std::function<void(std::string piece, bool more, bool ok)>;
   HttpResponse head;
   std::function<void(Piece)> next;
+  std::size_t send_buffer_bytes = 0;
 };
 
 using AnyResponse = std::variant<HttpResponse, StreamedResponse>;

@@ -42,6 +42,7 @@ constexpr std::int64_t kMaxMaxPoints = 100000;
 constexpr std::size_t kMaxNotesBytes = 16 * 1024;
 constexpr std::size_t kMaxWaypoints = 1000;
 constexpr double kQuatNormTolerance = 1e-3;
+constexpr std::size_t kJsonPieceBytes = 64 * 1024;  // pieces of a streamed JSON body
 
 // A request that cannot be served as asked; answered with json_error().
 struct RequestError {
@@ -594,11 +595,12 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
                           " MiB at once, clients that do not read included); retry later");
   }
 
-  // `body` streamed while it fits the budget, else 503.
+  // `body` streamed while it fits the budget, else 503; its send buffer (kernel memory) counts.
   AnyResponse budgeted(const HttpRequest& head, std::string body,
                        const ResponseBudget::Ticket& ticket) {
-    if (!budget.reserve(ticket, body.size())) return budget_exhausted(head);
-    return streamed_json(head, http::status::ok, std::move(body), ticket);
+    const std::size_t socket = std::min(options.stream_send_buffer_bytes, body.size());
+    if (!budget.reserve(ticket, body.size() + 2 * socket)) return budget_exhausted(head);
+    return streamed_json(head, http::status::ok, std::move(body), ticket, kJsonPieceBytes, socket);
   }
 
   void get_events(const HttpRequest& req, const PathParams& params, const Reply& reply) {
@@ -685,12 +687,14 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
     state->range = parse_range(query);
     state->fields = parse_fields(query);
     const std::size_t piece_bytes = options.csv_piece_bytes;
-    // An export holds about one piece at a time, for as long as it streams.
+    const std::size_t socket = options.stream_send_buffer_bytes;
+    // An export holds about one piece at a time, and the kernel its send buffer, for as long as
+    // it streams.
     auto ticket = admit_heavy(req, reply);
     if (!ticket) return;
-    if (!budget.reserve(ticket, piece_bytes)) return reply(budget_exhausted(req));
+    if (!budget.reserve(ticket, piece_bytes + 2 * socket)) return reply(budget_exhausted(req));
     serve(req, reply,
-          [self = shared_from_this(), state, piece_bytes, ticket](
+          [self = shared_from_this(), state, piece_bytes, socket, ticket](
               store::SessionStore& s, const HttpRequest& head) -> AnyResponse {
             // The header first: a bad request or an unknown session is still a JSON error.
             (void)s.export_csv_chunk(state->id, state->range.from, state->range.to, state->fields,
@@ -707,6 +711,7 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
             res.head.set(http::field::access_control_expose_headers, "X-Row-Count");
             res.head.set(http::field::cache_control, "no-store");
             res.head.keep_alive(head.keep_alive());
+            res.send_buffer_bytes = socket;
             res.next = [self, state, piece_bytes, ticket](StreamedResponse::Piece piece) {
               if (!state->header.empty()) {
                 std::string first = std::move(state->header);
@@ -735,13 +740,29 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
     const TimeRange range = parse_range(query);
     exporting::McapExportRequest request{path_id(params, "session"), range.from, range.to,
                                          parse_fields(query)};
+    const std::size_t piece_bytes = options.csv_piece_bytes;
+    const std::size_t socket = options.stream_send_buffer_bytes;
+    // While it streams: one piece, the writer's open chunk (and its compressed copy) and the
+    // kernel's send buffer.
+    auto ticket = admit_heavy(req, reply);
+    if (!ticket) return;
+    const std::size_t chunk = exporting::default_mcap_options().chunk_bytes;
+    if (!budget.reserve(ticket, piece_bytes + 2 * chunk + 2 * socket)) {
+      return reply(budget_exhausted(req));
+    }
     serve(req, reply,
-          [self = shared_from_this(), request = std::move(request)](
+          [self = shared_from_this(), request = std::move(request), piece_bytes, socket, ticket](
               store::SessionStore& s, const HttpRequest& head) mutable -> AnyResponse {
-            return begin_mcap_export(
+            AnyResponse res = begin_mcap_export(
                 s, head, std::move(request),
-                [self](StoreJob job) { return self->post(std::move(job)); },
-                self->options.csv_piece_bytes);
+                [self](StoreJob job) { return self->post(std::move(job)); }, piece_bytes);
+            if (auto* streamed = std::get_if<StreamedResponse>(&res)) {
+              streamed->send_buffer_bytes = socket;
+              // The share is held until the body is sent or the connection ends.
+              streamed->next = [next = std::move(streamed->next),
+                                ticket](StreamedResponse::Piece piece) { next(std::move(piece)); };
+            }
+            return res;
           });
   }
 

@@ -31,8 +31,11 @@ struct SessionApiOptions {
   std::function<void(std::string_view name, std::string_view text)> on_operator_action;
   std::size_t max_queued = 64;               // requests waiting for the store; more get 503
   std::size_t csv_piece_bytes = 256 * 1024;  // one piece of a streamed CSV export
-  // Heavy reads (samples, events, CSV exports; ResponseBudget): at most this many at once,
-  // queued, being built or waiting for a client to read them, holding at most this much.
+  // The socket send buffer a heavy response streams through (StreamedResponse; at most its
+  // body's size), counted twice in the budget: the kernel holds up to that much.
+  std::size_t stream_send_buffer_bytes = 256 * 1024;
+  // Heavy reads (samples, events, CSV and MCAP exports; ResponseBudget): at most this many at
+  // once, queued, being built or waiting for a client to read them, holding at most this much.
   std::size_t max_heavy_requests = 8;
   std::size_t max_heavy_bytes = 32 << 20;
   // One samples response holds at most this many numbers (t and every column, per row).

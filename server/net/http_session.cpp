@@ -1,5 +1,6 @@
 #include "server/net/http_session.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
@@ -259,7 +260,27 @@ struct HttpSession::Stream {
   std::string piece;
 };
 
+// A streamed body goes through a send buffer of its size (the connection's own is small for
+// telemetry), and the connection returns to its own once the body is sent.
+void HttpSession::widen_send_buffer(std::size_t bytes) {
+  const int own = host_.send_buffer_bytes();
+  if (own <= 0 || bytes <= static_cast<std::size_t>(own)) return;  // autotuned, or wide enough
+  const auto wide = static_cast<int>(std::min<std::size_t>(bytes, 64U << 20));
+  beast::error_code ignored;
+  stream_.tcp().socket().set_option(net::socket_base::send_buffer_size(wide), ignored);
+  widened_ = !ignored;
+}
+
+void HttpSession::restore_send_buffer() {
+  if (!widened_) return;
+  widened_ = false;
+  beast::error_code ignored;
+  stream_.tcp().socket().set_option(net::socket_base::send_buffer_size(host_.send_buffer_bytes()),
+                                    ignored);
+}
+
 void HttpSession::write_streamed(StreamedResponse&& res) {
+  widen_send_buffer(res.send_buffer_bytes);
   auto s = std::make_shared<Stream>();
   s->res.base() = std::move(res.head.base());
   s->next = std::move(res.next);
@@ -299,6 +320,7 @@ void HttpSession::stream_next(const std::shared_ptr<Stream>& s) {
               if (ec == http::error::need_buffer) ec = {};  // piece sent
               if (ec) return self->do_close();
               if (!s->serializer->is_done()) return self->stream_next(s);
+              self->restore_send_buffer();
               self->on_write(s->res.need_eof(), ec, 0);
             });
           });

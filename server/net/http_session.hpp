@@ -54,6 +54,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void write(http::response<Body>&& res);
   struct Stream;
   void write_streamed(StreamedResponse&& res);
+  void widen_send_buffer(std::size_t bytes);
+  void restore_send_buffer();
   void stream_next(const std::shared_ptr<Stream>& stream);
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
   void do_close();
@@ -63,6 +65,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   SessionHost& host_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  // keeps the response alive while it is written
+  bool widened_ = false;            // the send buffer is a streamed response's, not our own
 };
 
 }  // namespace krhr::server

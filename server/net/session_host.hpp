@@ -27,6 +27,9 @@ class SessionHost {
   // The station serves TLS: a plain connection is only redirected to https.
   [[nodiscard]] virtual bool tls() const = 0;
   virtual void count_http_request() noexcept = 0;
+  // SO_SNDBUF of every connection as accepted (0: the kernel's, autotuned), to which a
+  // connection returns after a streamed response widened it.
+  [[nodiscard]] virtual int send_buffer_bytes() const = 0;
 
   // The WebSocket handshake completed. Registers the client and returns its hello message,
   // which the session sends before anything else.

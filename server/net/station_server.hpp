@@ -49,7 +49,10 @@ struct ServerConfig {
   int io_threads = 1;              // 1..2
   std::vector<std::string> allowed_hosts;
   std::vector<std::string> allowed_origins;
-  int send_buffer_bytes = 8 * 1024;  // SO_SNDBUF of every connection (the kernel doubles it)
+  // SO_SNDBUF of every connection (the kernel doubles it): small, so that a client that stops
+  // reading holds few stale states; a heavy streamed response widens it while it is sent
+  // (StreamedResponse::send_buffer_bytes).
+  int send_buffer_bytes = 8 * 1024;
   // Set (make_tls_context()): HTTPS and WSS on the port; a plain connection is only
   // redirected to https.
   std::shared_ptr<boost::asio::ssl::context> tls;
@@ -127,6 +130,7 @@ class StationServer final : private SessionHost, private ApiBackend {
   OperatorAuth& auth() override { return *auth_; }
   bool tls() const override { return tls_ != nullptr; }
   void count_http_request() noexcept override { http_requests_.fetch_add(1); }
+  int send_buffer_bytes() const override { return config_.send_buffer_bytes; }
   std::string on_ws_open(const std::shared_ptr<WebSocketSession>& s) override;
   void on_ws_message(const std::shared_ptr<WebSocketSession>& s, std::string_view text) override;
   void on_ws_close(WebSocketSession& s) override;
