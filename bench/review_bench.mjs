@@ -50,25 +50,39 @@ try {
   const { page } = await newPage(browser, { viewport: { width: 1440, height: 900 } });
   await page.goto(`${station.url}#review`);
   await page.waitForFunction(() => window.krhr?.model.hello && document.querySelector('#page-review tr[data-id="1"]'), null, { timeout: 30000 });
+  // The click's own time (the input event's timestamp in the page), whatever Playwright does
+  // before it delivers the click.
+  await page.evaluate(() => document.addEventListener('click', (e) => { window.lastClickAt = e.timeStamp; }, true));
+  const opened = (id) => page.waitForFunction((want) => {
+    const r = window.krhr.pages.review;
+    const ready = r.sessionId === want && r.lastOpenMs !== undefined && r.plots.pointCount > 0 && !r.linksBusy &&
+      r.replay?.legs.every((l) => l.group.visible);
+    return ready ? performance.now() : null;
+  }, id, { timeout: 60000, polling: 'raf' });
   const times = [];
+  const calls = [];
   for (let k = 0; k < opens; k++) {
-    // Away to the running session and back, so that every open fetches session 1 again.
+    // Away to the running session and back, so that every open fetches session 1 again; the
+    // running session's open finished (its 3D too) and the page quiet before the click.
     await page.click('#page-review tr[data-id="2"]');
-    await page.waitForFunction(() => window.krhr.pages.review.sessionId === 2 && window.krhr.pages.review.lastOpenMs !== undefined, null, { timeout: 30000 });
+    await opened(2);
+    await page.waitForTimeout(500);
     await page.evaluate(() => { window.krhr.pages.review.lastOpenMs = undefined; });
     t = await page.evaluate(() => performance.now());
     await page.click('#page-review tr[data-id="1"]');
-    const done = await page.waitForFunction(() => {
-      const r = window.krhr.pages.review;
-      const ready = r.sessionId === 1 && r.lastOpenMs !== undefined && r.plots.pointCount > 0 && !r.linksBusy &&
-        r.replay?.legs.every((l) => l.group.visible);
-      return ready ? performance.now() : null;
-    }, null, { timeout: 60000, polling: 'raf' });
-    const end = await done.jsonValue();
-    const inner = await page.evaluate(() => window.krhr.pages.review.lastOpenMs);
-    times.push(end - t);
-    console.log(`open ${k + 1}: ${(end - t).toFixed(0)} ms from the click to facts, plots and the 3D at the cursor (page: ${inner.toFixed(0)} ms)`);
+    const end = await (await opened(1)).jsonValue();
+    const { inner, at, click } = await page.evaluate(() => ({
+      inner: window.krhr.pages.review.lastOpenMs, at: window.krhr.pages.review.lastOpenAt, click: window.lastClickAt }));
+    times.push(end - click);
+    calls.push(end - t);
+    // Split: the click event to the page's handler, the page's open (REST, parse, draw:
+    // lastOpenMs), then the 3D links at the cursor and the frames that show it all.
+    console.log(`open ${k + 1}: ${(end - click).toFixed(0)} ms from the click to facts, plots and the 3D at the cursor ` +
+      `(to the handler ${(at - click).toFixed(0)} ms, page ${inner.toFixed(0)} ms, 3D links and frames ${(end - at - inner).toFixed(0)} ms; ` +
+      `${(end - t).toFixed(0)} ms from Playwright's click call)`);
   }
+  calls.sort((a, b) => a - b);
+  console.log(`from Playwright's click call (its actionability checks included): median ${calls[Math.floor(calls.length / 2)].toFixed(0)} ms`);
   times.sort((a, b) => a - b);
   console.log(`${minutes} min session at 250 Hz opens in ${times[Math.floor(times.length / 2)].toFixed(0)} ms (median of ${times.length}), ` +
     `best ${times[0].toFixed(0)} ms, worst ${times[times.length - 1].toFixed(0)} ms (goal < 1500 ms)`);

@@ -239,6 +239,7 @@ export class ReviewPage {
     const r = this.refs;
     const token = ++this.openToken;
     const started = performance.now();
+    this.lastOpenAt = started; // the benchmark splits the time from the click at these
     const link = this.pending;
     this.pending = null;
     this.sessionId = id;
@@ -500,16 +501,20 @@ export class ReviewPage {
 
   // Links are not recorded, only the joints: the station computes the bodies of the recorded
   // theta (GET /api/kinematics/bodies). One request at a time; the latest cursor position wins.
+  // The same joints again (the open shows the pinned row twice) ask for nothing.
   #replayLinks(theta) {
+    const key = theta.join(',');
+    if (key === (this.pendingTheta ?? this.linksTheta)?.join(',')) return;
     this.pendingTheta = theta;
     if (this.linksBusy) return;
     this.linksBusy = true;
     const next = () => {
       const angles = this.pendingTheta;
       this.pendingTheta = null;
+      this.linksTheta = angles;
       get(`/api/kinematics/bodies?theta=${angles.join(',')}`)
         .then((r) => this.replay?.update(r))
-        .catch(() => {})
+        .catch(() => { this.linksTheta = null; })
         .finally(() => {
           if (this.pendingTheta) next();
           else this.linksBusy = false;
@@ -530,6 +535,7 @@ export class ReviewPage {
     if (theta.every((v) => v != null)) {
       this.#replayLinks(theta);
     } else {
+      this.linksTheta = null; // the links are not shown: the next joints are asked for
       this.replay.update({ pose: { p, quat_wxyz: q }, gripper });
     }
     const mode = row.mode ?? '–';
