@@ -11,6 +11,13 @@ option(KRHR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KRHR_BUILD_BENCH "Build the Google Benchmark target krhr_bench" ON)
 set(KRHR_SANITIZE "" CACHE STRING
     "Sanitizers: '', 'address' (ASan+UBSan), 'thread' (TSan) or 'fuzzer' (clang: libFuzzer+ASan+UBSan)")
+# With clang and ASan: the parsers the fuzz harnesses exercise get libFuzzer's coverage
+# instrumentation and tests/fuzz/ builds one libFuzzer executable per harness (CTest fuzz.<target>)
+# next to the suite, so one ASan tree serves the tests and the fuzzers (the `ci` preset).
+option(KRHR_FUZZERS "With clang and KRHR_SANITIZE=address: build the libFuzzer targets too" OFF)
+if(KRHR_FUZZERS AND NOT (CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND KRHR_SANITIZE STREQUAL "address"))
+  message(FATAL_ERROR "KRHR_FUZZERS needs clang and KRHR_SANITIZE=address")
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -27,7 +34,11 @@ if(KRHR_SANITIZE STREQUAL "address")
   # UBSan without its `null` and `alignment` checks: those two instrument every pointer use and
   # doubled the compile time of the suite (Eigen, Beast). ASan reports a null dereference itself,
   # x86-64 tolerates misaligned loads, and the fuzz targets (clang) keep the full UBSan.
-  set(krhr_sanitize -fsanitize=address,undefined -fno-sanitize=null,alignment)
+  # Nor `vptr`: its runtime tests the vtable's memory through a pipe, which fails in a process
+  # out of file descriptors, and then reports every object as of the wrong type (seen in
+  # ConnectionCaps.OutOfDescriptors*, which exhausts them on purpose; a non-recoverable check
+  # cannot be suppressed).
+  set(krhr_sanitize -fsanitize=address,undefined -fno-sanitize=null,alignment,vptr)
   target_compile_options(krhr_build_flags INTERFACE ${krhr_sanitize} -fno-omit-frame-pointer
                                                     -fno-sanitize-recover=all)
   target_link_options(krhr_build_flags INTERFACE ${krhr_sanitize})

@@ -66,13 +66,14 @@ endforeach()
 get_property(krhr_test_exes GLOBAL PROPERTY KRHR_TEST_EXES)
 add_custom_target(all_tests DEPENDS ${krhr_test_exes})
 
-# --- The CI stages (KRHR_CI_STAGES, on in the `ci` preset) ---
-# `cmake --build --preset ci` also builds, next to this ASan+UBSan tree:
-#   build/ci/tsan: ThreadSanitizer, the krhr binary and the test folders whose code runs threads
-#                  (KRHR_TSAN_TEST_FOLDERS); their CTest names start with "tsan.".
-#   build/ci/fuzz: clang, the libFuzzer executables of tests/fuzz; CTest entries fuzz.<target>.
-# and `ctest --preset ci` runs their tests with this tree's, so that the README's test command
-# is the whole CI. Both are configured from this source tree with this tree's compiler launcher.
+# --- The sanitizer stages (KRHR_CI_STAGES, on in the `sanitizers` preset) ---
+# `cmake --build --preset sanitizers` also builds, once this ASan+UBSan tree is built:
+#   build/sanitizers/tsan: ThreadSanitizer, the krhr binary and the test folders whose code runs
+#                  threads (KRHR_TSAN_TEST_FOLDERS); their CTest names start with "tsan.".
+#   build/sanitizers/fuzz: clang, the libFuzzer executables of tests/fuzz, CTest entries
+#                  fuzz.<target> (only when this tree does not hold them already: KRHR_FUZZERS).
+# and `ctest --preset sanitizers` runs their tests with this tree's. Both are configured from this
+# source tree with this tree's compiler and compiler launcher.
 option(KRHR_CI_STAGES "Also build and test the ThreadSanitizer and fuzz stages" OFF)
 set(KRHR_TSAN_TEST_FOLDERS rt can store server app CACHE STRING
     "Test folders the ThreadSanitizer stage builds and runs")
@@ -82,7 +83,8 @@ if(KRHR_CI_STAGES)
   if(CMAKE_CXX_COMPILER_LAUNCHER)
     set(launcher -DCMAKE_CXX_COMPILER_LAUNCHER:STRING=${CMAKE_CXX_COMPILER_LAUNCHER})
   endif()
-  set(stage_args -DCMAKE_BUILD_TYPE:STRING=RelWithDebInfo
+  set(stage_args -DCMAKE_CXX_COMPILER:FILEPATH=${CMAKE_CXX_COMPILER}
+                 -DCMAKE_BUILD_TYPE:STRING=RelWithDebInfo
                  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO:STRING=-O1 -g1" -DKRHR_BUILD_BENCH:BOOL=OFF
                  -DKRHR_CI_STAGES:BOOL=OFF ${launcher})
   string(REPLACE ";" "|" tsan_folders "${KRHR_TSAN_TEST_FOLDERS}")
@@ -102,17 +104,20 @@ if(KRHR_CI_STAGES)
     BUILD_ALWAYS ON
     USES_TERMINAL_BUILD ON
     DEPENDS krhr all_tests)
-  ExternalProject_Add(fuzz_stage
-    SOURCE_DIR ${PROJECT_SOURCE_DIR}
-    BINARY_DIR ${PROJECT_BINARY_DIR}/fuzz
-    CMAKE_GENERATOR Ninja
-    CMAKE_CACHE_ARGS ${stage_args} -DCMAKE_CXX_COMPILER:FILEPATH=clang++
-                     -DKRHR_SANITIZE:STRING=fuzzer -DKRHR_TEST_FOLDERS:STRING=fuzz
-    BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> -j ${cores} --target fuzz_targets
-    INSTALL_COMMAND ""
-    BUILD_ALWAYS ON
-    USES_TERMINAL_BUILD ON
-    DEPENDS tsan_stage)
+  # The fuzzers are in this tree already when it is a clang ASan tree (KRHR_FUZZERS).
+  if(NOT KRHR_FUZZERS)
+    ExternalProject_Add(fuzz_stage
+      SOURCE_DIR ${PROJECT_SOURCE_DIR}
+      BINARY_DIR ${PROJECT_BINARY_DIR}/fuzz
+      CMAKE_GENERATOR Ninja
+      CMAKE_CACHE_ARGS ${stage_args} -DCMAKE_CXX_COMPILER:FILEPATH=clang++
+                       -DKRHR_SANITIZE:STRING=fuzzer -DKRHR_TEST_FOLDERS:STRING=fuzz
+      BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> -j ${cores} --target fuzz_targets
+      INSTALL_COMMAND ""
+      BUILD_ALWAYS ON
+      USES_TERMINAL_BUILD ON
+      DEPENDS tsan_stage)
+  endif()
   # Their tests join this tree's (once they were built).
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/ci_stage_tests.cmake CONTENT [[
 foreach(stage tsan fuzz)

@@ -1,8 +1,9 @@
 # Fuzzing (issue 16): one harness per parser that faces the network or a file a person edits
-# (harness.hpp). With KRHR_SANITIZE=fuzzer (clang: the `fuzz` preset, and the fuzz stage of the
-# `ci` preset) each becomes a libFuzzer executable fuzz_<target> and a CTest entry fuzz.<target>
-# that fuzzes for KRHR_FUZZ_SECONDS from the seeds in corpus/<target>/ (tools/fuzz.sh). In every
-# other build the harnesses run over the seeds and the regression inputs as GoogleTest cases.
+# (harness.hpp). With KRHR_SANITIZE=fuzzer (clang: the `fuzz` preset) or KRHR_FUZZERS (clang with
+# ASan: the `ci` preset) each becomes a libFuzzer executable fuzz_<target> and a CTest entry
+# fuzz.<target> that fuzzes for KRHR_FUZZ_SECONDS from the seeds in corpus/<target>/
+# (tools/fuzz.sh). Every other build, and the `ci` preset too, runs the harnesses over the seeds
+# and the regression inputs as GoogleTest cases.
 #
 # <target>: <harness sources>; <libraries>.
 set(krhr_fuzz_targets command_parser rest_request config_loader program_json candump_line
@@ -23,8 +24,22 @@ set(krhr_fuzz_cannelloni_frame_libs krhr_can)
 
 set(KRHR_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz.<target> CTest entry fuzzes")
 
-if(KRHR_SANITIZE STREQUAL "fuzzer")
+if(KRHR_SANITIZE STREQUAL "fuzzer" OR KRHR_FUZZERS)
   set(fuzzers)
+  if(KRHR_FUZZERS)
+    # Coverage for libFuzzer where the harnesses lead; the rest of the tree stays plain ASan (the
+    # tests linking these libraries get the sanitizer runtime's no-op coverage callbacks).
+    set(instrumented)
+    foreach(target IN LISTS krhr_fuzz_targets)
+      list(APPEND instrumented ${krhr_fuzz_${target}_libs})
+    endforeach()
+    list(REMOVE_DUPLICATES instrumented)
+    # Without the precompiled headers: clang refuses a PCH built without the instrumentation.
+    foreach(lib IN LISTS instrumented)
+      target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+      set_target_properties(${lib} PROPERTIES DISABLE_PRECOMPILE_HEADERS ON)
+    endforeach()
+  endif()
   foreach(target IN LISTS krhr_fuzz_targets)
     add_executable(fuzz_${target} libfuzzer_main.cpp ${krhr_fuzz_${target}_sources})
     target_link_libraries(fuzz_${target} PRIVATE ${krhr_fuzz_${target}_libs} krhr_build_flags)
@@ -32,6 +47,8 @@ if(KRHR_SANITIZE STREQUAL "fuzzer")
     target_compile_definitions(fuzz_${target} PRIVATE KRHR_FUZZ_TARGET=${target}
                                                       KRHR_FUZZ_TARGET_NAME="${target}"
                                                       KRHR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer-no-link)
+    set_target_properties(fuzz_${target} PROPERTIES DISABLE_PRECOMPILE_HEADERS ON)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
     add_test(NAME fuzz.${target}
              COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh --no-build --build-dir ${PROJECT_BINARY_DIR}
@@ -42,7 +59,8 @@ if(KRHR_SANITIZE STREQUAL "fuzzer")
     list(APPEND fuzzers fuzz_${target})
   endforeach()
   add_custom_target(fuzz_targets DEPENDS ${fuzzers})
-else()
+endif()
+if(NOT KRHR_SANITIZE STREQUAL "fuzzer")
   set(sources regression_test.cpp)
   set(libs)
   foreach(target IN LISTS krhr_fuzz_targets)

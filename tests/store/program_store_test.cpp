@@ -120,7 +120,7 @@ TEST_F(ProgramStoreTest, ABlendRadiusIsStoredAndUnsetMeansStop) {
   EXPECT_EQ(program.waypoints, points);
   points[3].blend_m = -0.01;
   EXPECT_THROW(store_.save_program("negative", points), BadRequestError);
-  EXPECT_THROW(store_.load_program("negative"), NotFoundError);
+  EXPECT_THROW((void)store_.load_program("negative"), NotFoundError);
 }
 
 TEST_F(ProgramStoreTest, ProgramsByIdCreateUpdateAndDelete) {
@@ -134,14 +134,14 @@ TEST_F(ProgramStoreTest, ProgramsByIdCreateUpdateAndDelete) {
   const Program updated = store_.load_program_by_id(id);
   EXPECT_EQ(updated.name, "renamed");
   EXPECT_EQ(updated.waypoints, square(0.3));
-  EXPECT_THROW(store_.load_program("first"), NotFoundError);
+  EXPECT_THROW((void)store_.load_program("first"), NotFoundError);
   EXPECT_THROW(store_.update_program(id, "second", {}), ConflictError);
   EXPECT_EQ(store_.load_program_by_id(id).waypoints, square(0.3))
       << "a refused update changes nothing";
   EXPECT_THROW(store_.update_program(999, "x", {}), NotFoundError);
 
   store_.delete_program_by_id(id);
-  EXPECT_THROW(store_.load_program_by_id(id), NotFoundError);
+  EXPECT_THROW((void)store_.load_program_by_id(id), NotFoundError);
   EXPECT_THROW(store_.delete_program_by_id(id), NotFoundError);
   EXPECT_EQ(store_.list_programs().size(), 1u);
   EXPECT_EQ(store_.database().query_int("SELECT COUNT(*) FROM waypoints"), 0);
