@@ -17,6 +17,14 @@
 namespace krhr::app {
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+constexpr bool kAddressSanitizer = __has_feature(address_sanitizer);
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 using namespace std::chrono_literals;
 namespace net = boost::asio;
 
@@ -104,8 +112,12 @@ TEST(BoundedReads, ClientsThatNeverReadCostBoundedMemory) {
       kSilent, static_cast<double>(rss0) / 1048576.0, static_cast<double>(rss_max) / 1048576.0,
       growth_mib);
   // The bound and what the allocator and SQLite's cache keep besides (61.5 MiB measured with 12
-  // clients), well below what the answers would hold unbounded.
-  EXPECT_LT(growth_mib, 100.0);
+  // clients), well below what the answers would hold unbounded. Under AddressSanitizer the
+  // resident memory also holds its quarantine of freed blocks (256 MiB by default) and redzones
+  // (+295 MiB measured): the bound is the plain build's to check.
+  if (!kAddressSanitizer) {
+    EXPECT_LT(growth_mib, 100.0);
+  }
 
   // They go away: the budget is free again.
   silent.clear();
