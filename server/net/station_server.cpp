@@ -335,22 +335,30 @@ void StationServer::on_ws_message(const std::shared_ptr<WebSocketSession>& s,
     extra = {{"mode", controller::to_string(pc.command.mode)}};
   }
   submit(command, [this, s, id = pc.id, extra = std::move(extra)](const CommandOutcome& o) {
-    if (o.kind == CommandOutcome::Kind::kTimeout) {
-      return send_error(s, {id, "timeout", "",
-                            "the control loop did not answer within " +
-                                std::to_string(config_.command_timeout.count()) + " ms"});
-    }
-    if (o.kind == CommandOutcome::Kind::kQueueFull) {
-      return send_error(s, {id, "busy", "", "the command queue is full; try again"});
-    }
-    if (o.result.status != controller::CommandStatus::kOk) {
-      std::string field(o.result.field_view());
-      if (!field.empty() && field != "name") field = "args." + field;
-      return send_error(s, {id, std::string(result_code(o.result.status)), field,
-                            std::string(o.result.message_view())});
-    }
+    if (answer_failure(s, id, o)) return;
     s->send(std::make_shared<const std::string>(encode_ack(id, extra)));
   });
+}
+
+bool StationServer::answer_failure(const std::shared_ptr<WebSocketSession>& s,
+                                   std::uint64_t client_command_id, const CommandOutcome& o) {
+  const auto id = client_command_id;
+  if (o.kind == CommandOutcome::Kind::kTimeout) {
+    send_error(s, {id, "timeout", "",
+                   "the control loop did not answer within " +
+                       std::to_string(config_.command_timeout.count()) + " ms"});
+    return true;
+  }
+  if (o.kind == CommandOutcome::Kind::kQueueFull) {
+    send_error(s, {id, "busy", "", "the command queue is full; try again"});
+    return true;
+  }
+  if (o.result.status == controller::CommandStatus::kOk) return false;
+  std::string field(o.result.field_view());
+  if (!field.empty() && field != "name") field = "args." + field;
+  send_error(s, {id, std::string(result_code(o.result.status)), field,
+                 std::string(o.result.message_view())});
+  return true;
 }
 
 void StationServer::take_control(const std::shared_ptr<WebSocketSession>& s,
@@ -428,18 +436,7 @@ void StationServer::sim_fault(const std::shared_ptr<WebSocketSession>& s, const 
   command.kind = controller::CommandKind::kSimFault;
   command.actor = rt::Actor::kOperator;  // the lease holder: only the operator gets here
   CommandDone done = [this, s, id = pc.id, what](const CommandOutcome& o) {
-    if (o.kind == CommandOutcome::Kind::kTimeout) {
-      return send_error(s, {id, "timeout", "",
-                            "the control loop did not answer within " +
-                                std::to_string(config_.command_timeout.count()) + " ms"});
-    }
-    if (o.kind == CommandOutcome::Kind::kQueueFull) {
-      return send_error(s, {id, "busy", "", "the command queue is full; try again"});
-    }
-    if (o.result.status != controller::CommandStatus::kOk) {
-      return send_error(s, {id, std::string(result_code(o.result.status)), "",
-                            std::string(o.result.message_view())});
-    }
+    if (answer_failure(s, id, o)) return;
     s->send(std::make_shared<const std::string>(
         encode_ack(id, {{"simulation", true}, {"fault", what}})));
   };

@@ -158,6 +158,10 @@ class StationServer final : private SessionHost, private ApiBackend {
   void broadcast(const std::string& message);
   void broadcast_lease(std::string_view text);
   void send_error(const std::shared_ptr<WebSocketSession>& s, const ErrorReply& e);
+  // Answers a command that timed out, found the queue full or was not accepted (true), or does
+  // nothing when it succeeded (false).
+  bool answer_failure(const std::shared_ptr<WebSocketSession>& s, std::uint64_t client_command_id,
+                      const CommandOutcome& o);
   std::vector<std::shared_ptr<WebSocketSession>> sessions() const;
   void schedule_telemetry();
   void on_telemetry();
