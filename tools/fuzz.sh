@@ -6,7 +6,7 @@
 #   tools/fuzz.sh --list                the targets
 #
 # Builds build/fuzz (the `fuzz` preset: clang, -fsanitize=fuzzer,address,undefined) first
-# unless --no-build; --build-dir DIR uses another tree (CI: build/ci/fuzz, see tests/CMakeLists.txt).
+# unless --no-build; --build-dir DIR uses another tree (the `sanitizers` preset: build/sanitizers).
 # The working corpus grows in DIR/fuzz-corpus/TARGET/ from the seeds in tests/fuzz/corpus/TARGET/
 # (a later run goes on from there; copy inputs worth keeping into the seeds). An input that breaks
 # a promise or crashes is written to DIR/fuzz-crashes/TARGET/ and the run fails: reproduce it with
