@@ -66,7 +66,10 @@ export async function run({ station, newPage, shot, docs }) {
         mkdirSync(join(docs, 'screens'), { recursive: true });
         copyFileSync(path, join(docs, 'screens', `${name}-${size.width}x${size.height}.png`));
       }
-      if (docs && name === 'operate' && size.name === 'laptop') copyFileSync(path, join(docs, 'operate.png'));
+      if (docs && name === 'operate' && size.name === 'laptop') {
+        mkdirSync(docs, { recursive: true });
+        copyFileSync(path, join(docs, 'operate.png'));
+      }
       if (name === 'operate' && view.page !== page) {
         // A full stack of toasts stays clear of the jog pad.
         for (let k = 0; k < 3; k++) {
