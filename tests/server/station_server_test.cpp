@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -386,7 +387,14 @@ TEST(StationServer, SurvivesThousandsOfRandomCommandsAnsweringEachWhileTheLoopGo
 
 TEST(StationServer, ServesStatusParamsAndMetricsOverRest) {
   LiveStation live;
-  const auto status = http_request(live.port(), http::verb::get, "/api/status");
+  // The bus timing is the loop's: wait for the first state the loop published.
+  auto status = http_request(live.port(), http::verb::get, "/api/status");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (status.status == 200 && status.json()["bus_timing"].empty() &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    status = http_request(live.port(), http::verb::get, "/api/status");
+  }
   ASSERT_EQ(status.status, 200);
   const json s = status.json();
   for (const char* key : {"mode", "fault", "pose", "timing", "drives", "clients", "simulated"}) {
