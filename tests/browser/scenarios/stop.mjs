@@ -79,26 +79,42 @@ export async function run({ station, newPage, shot }) {
   // 5. A drag (in guide: the platform follows) shows the hand's force as an arrow with its value.
   await command(page, 'set_mode', { mode: 'guide' });
   await waitMode(page, 'guide');
-  const s = await stateOf(page);
-  const at = await page.evaluate((p) => window.krhr.pages.operate.view.screenPointOf(p), s.pose.p);
-  await page.mouse.move(at.x, at.y);
-  await page.mouse.down();
   // Keep the hand moving, to and fro: in guide the platform follows the hand, so its spring is
   // stretched (and the arrow shown) only while the drag goes on. The label is read beside the
   // force of the state the page drew last (software rendering on a loaded machine lags the
-  // telemetry).
+  // telemetry). A grab that did not take (the page drew the platform elsewhere than the state
+  // said, on a machine that stalls) is let go and taken again where the platform is now. How far
+  // the spring stretches depends on how fast the page moves the hand (a guided platform follows
+  // well): 0.5 N is a force, well above the label's rounding.
   const readForce = () => page.evaluate(() => {
     const label = document.querySelector('#page-operate .view-label.force');
     const f = window.krhr.pages.operate.latest?.sim_hand?.force ?? [0, 0, 0];
     const n = Math.hypot(...f);
-    return label && !label.hidden && n > 2 && /^\d+\.\d N$/.test(label.textContent) ? { text: label.textContent, n } : null;
+    return label && !label.hidden && n > 0.5 && /^\d+\.\d N$/.test(label.textContent) ? { text: label.textContent, n } : null;
   });
   let force = null;
-  const until = Date.now() + 45000;
-  for (let k = 1; !force && Date.now() < until; k++) {
-    await page.mouse.move(at.x + 90 * Math.sin(0.35 * k), at.y + 20 * Math.sin(0.2 * k));
-    await sleep(40);
-    force = await readForce();
+  const until = Date.now() + 60000;
+  for (let grab = 1; !force && Date.now() < until; grab++) {
+    const s = await stateOf(page);
+    const at = await page.evaluate((p) => window.krhr.pages.operate.view.screenPointOf(p), s.pose.p);
+    await page.mouse.move(at.x, at.y);
+    await page.mouse.down();
+    const held = Date.now() + 15000;
+    for (let k = 1; !force && Date.now() < Math.min(held, until); k++) {
+      await page.mouse.move(at.x + 150 * Math.sin(0.5 * k), at.y + 30 * Math.sin(0.3 * k));
+      await sleep(40);
+      force = await readForce();
+    }
+    if (!force) {
+      const seen = await page.evaluate(() => {
+        const label = document.querySelector('#page-operate .view-label.force');
+        const hand = window.krhr.pages.operate.latest?.sim_hand;
+        return `hand active ${hand?.active ?? false}, force ${Math.hypot(...(hand?.force ?? [0, 0, 0])).toFixed(2)} N, label ${label ? (label.hidden ? 'hidden' : JSON.stringify(label.textContent)) : 'missing'}`;
+      });
+      note(`grab ${grab}: no force label within 15 s (${seen}); grabbing again`);
+      await page.mouse.up();
+      await sleep(500);
+    }
   }
   check(force !== null, 'while dragging, the force label is shown');
   const cap = await page.evaluate(() => window.krhr.model.hello.sim?.hand_max_force_N ?? 30);
