@@ -30,6 +30,13 @@ add_library(krhr_build_flags INTERFACE)
 target_compile_options(krhr_build_flags INTERFACE -Wall -Wextra -Wpedantic
                                                   $<$<BOOL:${KRHR_WERROR}>:-Werror>)
 target_compile_definitions(krhr_build_flags INTERFACE KRHR_VERSION="${PROJECT_VERSION}")
+# The code that must know it runs under a sanitizer (its allocator, its runtime's operator new)
+# asks these, not the compiler's own feature tests: KRHR_SANITIZER names the sanitizer,
+# KRHR_SANITIZER_THREAD is set under ThreadSanitizer.
+if(NOT KRHR_SANITIZE STREQUAL "")
+  target_compile_definitions(krhr_build_flags INTERFACE KRHR_SANITIZER="${KRHR_SANITIZE}"
+                             $<$<STREQUAL:${KRHR_SANITIZE},thread>:KRHR_SANITIZER_THREAD=1>)
+endif()
 if(KRHR_SANITIZE STREQUAL "address")
   # UBSan without its `null` and `alignment` checks: those two instrument every pointer use and
   # doubled the compile time of the suite (Eigen, Beast). ASan reports a null dereference itself,

@@ -14,6 +14,7 @@ add_library(krhr_api STATIC
   api/mcap_export_route.cpp
   api/messages.cpp
   api/metrics.cpp
+  api/process_heap.cpp
   api/operator_lease.cpp
   api/param_restore.cpp
   api/param_set_routes.cpp
@@ -54,5 +55,14 @@ target_include_directories(krhr_server PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenSSL: TLS of the server (Beast's ssl_stream in its headers) and `krhr tls-selfsigned`.
 target_link_libraries(krhr_server PUBLIC krhr_api krhr_station OpenSSL::SSL OpenSSL::Crypto
                                   PRIVATE krhr_build_flags)
+# Under a sanitizer the three session units compile without optimisation. Each instantiates
+# Beast's HTTP or WebSocket stack over both plain and TLS streams; with -O1 and the sanitizers'
+# instrumentation they took a quarter of the ASan tree's compile time, and -O0 compiles them
+# about 2.5 times faster. What they run is bounded by the network, not by the control loop.
+if(KRHR_SANITIZE)
+  set_source_files_properties(net/http_session.cpp net/websocket_session.cpp
+                              net/foxglove_session.cpp
+                              PROPERTIES COMPILE_OPTIONS -O0 SKIP_PRECOMPILE_HEADERS ON)
+endif()
 
 add_subdirectory(app)

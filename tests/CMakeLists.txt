@@ -53,10 +53,22 @@ function(krhr_test_target target)
   krhr_use_pch(${target} test)
 endfunction()
 
+option(KRHR_CI_STAGES "Also build and test the ThreadSanitizer and fuzz stages" OFF)
+set(KRHR_TSAN_TEST_FOLDERS rt can store server app CACHE STRING
+    "Test folders the ThreadSanitizer stage builds and runs")
+# The `ci` preset: every test runs under one sanitizer, once. The folders whose code runs threads
+# build and run in the ThreadSanitizer stage only; this tree (ASan+UBSan) has the others, the
+# fuzzers, and the krhr that the browser, node and interop tests start.
+option(KRHR_THREADED_TESTS_IN_TSAN_ONLY
+       "With KRHR_CI_STAGES: KRHR_TSAN_TEST_FOLDERS are built and run by the TSan stage only" OFF)
+
 add_subdirectory(support)
 set(krhr_test_folders kinematics can canopen sim controller trajectory rt station store export
                       server app fuzz browser ecosystem interop tls)
 foreach(folder IN LISTS krhr_test_folders)
+  if(KRHR_CI_STAGES AND KRHR_THREADED_TESTS_IN_TSAN_ONLY AND folder IN_LIST KRHR_TSAN_TEST_FOLDERS)
+    continue()
+  endif()
   if(NOT KRHR_TEST_FOLDERS OR folder IN_LIST KRHR_TEST_FOLDERS)
     add_subdirectory(${folder})
   endif()
@@ -74,9 +86,6 @@ add_custom_target(all_tests DEPENDS ${krhr_test_exes})
 #                  fuzz.<target> (only when this tree does not hold them already: KRHR_FUZZERS).
 # and `ctest --preset sanitizers` runs their tests with this tree's. Both are configured from this
 # source tree with this tree's compiler and compiler launcher.
-option(KRHR_CI_STAGES "Also build and test the ThreadSanitizer and fuzz stages" OFF)
-set(KRHR_TSAN_TEST_FOLDERS rt can store server app CACHE STRING
-    "Test folders the ThreadSanitizer stage builds and runs")
 if(KRHR_CI_STAGES)
   include(ExternalProject)
   set(launcher)

@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "control/controller/mode.hpp"
+#include "server/api/process_heap.hpp"
 
 namespace krhr::server {
 namespace {
@@ -120,6 +121,9 @@ std::string prometheus_text(const rt::StateSnapshot& s, const ServerCounters& c,
            static_cast<double>(c.http_requests));
   w.metric("krhr_server_cpu_seconds_total", "counter", "CPU time of the server's io threads.",
            c.io_cpu_s);
+  w.metric("krhr_process_heap_bytes", "gauge",
+           "Heap the process holds in live allocations (malloc's arenas in use).",
+           static_cast<double>(process_heap_bytes()));
   if (store) {
     const store::WriterStats& ws = store->writer;
     w.metric("krhr_store_rows_written_total", "counter",

@@ -14,6 +14,7 @@ std::filesystem::path locate_data_path(const std::string& relative) {
     const fs::path dir = exe.parent_path();
     candidates.push_back(dir / ".." / ".." / relative);              // build/<preset>/krhr
     candidates.push_back(dir / ".." / "share" / "krhr" / relative);  // <prefix>/bin/krhr
+    candidates.push_back(dir / ".." / ".." / ".." / relative);       // build/sanitizers/tsan/krhr
   }
   candidates.push_back(fs::current_path(ec) / relative);
   for (const auto& c : candidates) {

@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
   if (!args.empty() && (args.front() == "help" || args.front() == "--version")) {
     if (args.front() == "--version") {
       std::cout << "krhr " << KRHR_VERSION << "\n";
+#ifdef KRHR_SANITIZER
+      std::cout << "sanitizer build (" KRHR_SANITIZER
+                   "): instrumented, slower, not for a real robot\n";
+#endif
     } else {
       print_overview(std::cout);
     }

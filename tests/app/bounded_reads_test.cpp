@@ -17,12 +17,10 @@
 namespace krhr::app {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-constexpr bool kAddressSanitizer = __has_feature(address_sanitizer);
+#ifdef KRHR_SANITIZER
+constexpr bool kSanitizer = true;
 #else
-constexpr bool kAddressSanitizer = false;
+constexpr bool kSanitizer = false;
 #endif
 
 using namespace std::chrono_literals;
@@ -36,6 +34,15 @@ std::uint64_t resident_bytes(pid_t pid) {
     if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
   }
   return 0;
+}
+
+// The station's krhr_process_heap_bytes (live heap allocations, /metrics); 0 if unread.
+std::uint64_t heap_bytes(unsigned short port) {
+  const krhr::test::HttpResult r = test::api_get(port, "/metrics");
+  const std::string key = "\nkrhr_process_heap_bytes ";
+  const auto at = r.body.find(key);
+  if (r.status != 200 || at == std::string::npos) return 0;
+  return static_cast<std::uint64_t>(std::stod(r.body.substr(at + key.size())));
 }
 
 // A connection that sends one request and never reads.
@@ -76,6 +83,8 @@ TEST(BoundedReads, ClientsThatNeverReadCostBoundedMemory) {
   std::this_thread::sleep_for(2s);  // past start-up
   const std::uint64_t rss0 = resident_bytes(station.pid());
   ASSERT_GT(rss0, 0u);
+  const std::uint64_t heap0 = heap_bytes(*port);
+  ASSERT_GT(heap0, 0u);
 
   // p, q, theta, theta_dot: 25 columns and t; 15000 points = 390 000 numbers, about 7 MB.
   const std::string samples = "/api/sessions/1/samples?fields=p,q,theta,theta_dot&max_points=15000";
@@ -91,9 +100,11 @@ TEST(BoundedReads, ClientsThatNeverReadCostBoundedMemory) {
   // refused at once (503), while a light one is served.
   krhr::test::HttpResult busy;
   std::uint64_t rss_max = 0;
+  std::uint64_t heap_max = 0;
   ASSERT_TRUE(test::eventually(
       [&] {
         rss_max = std::max(rss_max, resident_bytes(station.pid()));
+        heap_max = std::max(heap_max, heap_bytes(*port));
         busy = test::api_get(*port, samples);
         return busy.status == 503;
       },
@@ -103,19 +114,25 @@ TEST(BoundedReads, ClientsThatNeverReadCostBoundedMemory) {
   EXPECT_EQ(test::api_get(*port, "/api/sessions/1").status, 200);
   for (int i = 0; i < 20; ++i) {
     rss_max = std::max(rss_max, resident_bytes(station.pid()));
+    heap_max = std::max(heap_max, heap_bytes(*port));
     std::this_thread::sleep_for(100ms);
   }
-  const double growth_mib = static_cast<double>(rss_max - rss0) / 1048576.0;
+  const auto mib = [](std::uint64_t bytes) { return static_cast<double>(bytes) / 1048576.0; };
+  const double growth_mib = mib(rss_max) - mib(rss0);
+  const double heap_growth_mib = mib(heap_max) - mib(heap0);
   std::printf(
-      "[ figures  ] %d clients that never read: resident memory %.1f -> %.1f MiB (+%.1f "
-      "MiB; bound: 32 MiB of waiting bodies + the one being built)\n",
-      kSilent, static_cast<double>(rss0) / 1048576.0, static_cast<double>(rss_max) / 1048576.0,
-      growth_mib);
-  // The bound and what the allocator and SQLite's cache keep besides (61.5 MiB measured with 12
-  // clients), well below what the answers would hold unbounded. Under AddressSanitizer the
-  // resident memory also holds its quarantine of freed blocks (256 MiB by default) and redzones
-  // (+295 MiB measured): the bound is the plain build's to check.
-  if (!kAddressSanitizer) {
+      "[ figures  ] %d clients that never read: resident memory %.1f -> %.1f MiB (+%.1f MiB), "
+      "live heap %.1f -> %.1f MiB (+%.1f MiB); bound: 32 MiB of waiting bodies + the one being "
+      "built\n",
+      kSilent, mib(rss0), mib(rss_max), growth_mib, mib(heap0), mib(heap_max), heap_growth_mib);
+  // The live heap holds the budget's 32 MiB and the answer being built (+33-34 MiB measured
+  // under ASan and TSan), checked in every build. The resident memory adds what the allocator
+  // and SQLite's cache keep (61.5 MiB measured with 12 clients), well below what the answers
+  // would hold unbounded; it is checked in a plain build only, as a sanitizer's runtime adds its
+  // own (AddressSanitizer's quarantine of freed blocks, 256 MiB by default, and redzones: +288
+  // MiB measured; ThreadSanitizer's shadow: +141 MiB).
+  EXPECT_LT(heap_growth_mib, 64.0);
+  if (!kSanitizer) {
     EXPECT_LT(growth_mib, 100.0);
   }
 

@@ -10,6 +10,12 @@ target_include_directories(krhr_test_net PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(krhr_test_net PUBLIC Boost::headers nlohmann_json::nlohmann_json
                                            Threads::Threads PRIVATE krhr_build_flags)
 krhr_use_pch(krhr_test_net net)
+# As the server's session units (server/CMakeLists.txt): Beast's client stack, -O0 under a sanitizer.
+if(KRHR_SANITIZE)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/server/ws_test_client.cpp
+                              TARGET_DIRECTORY krhr_test_net
+                              PROPERTIES COMPILE_OPTIONS -O0 SKIP_PRECOMPILE_HEADERS ON)
+endif()
 
 # The counter's own test, unless only some folders are built (the TSan and fuzz stages of CI).
 if(NOT KRHR_TEST_FOLDERS OR "support" IN_LIST KRHR_TEST_FOLDERS)

@@ -7,6 +7,7 @@
 namespace {
 thread_local std::uint64_t t_allocations = 0;
 
+#ifndef KRHR_SANITIZER_THREAD
 void* counted_alloc(std::size_t size, std::size_t alignment) {
   ++t_allocations;
   if (size == 0) size = 1;
@@ -20,6 +21,7 @@ void* counted_alloc(std::size_t size, std::size_t alignment) {
   if (p == nullptr) throw std::bad_alloc();
   return p;
 }
+#endif
 }  // namespace
 
 namespace krhr::test {
@@ -32,6 +34,22 @@ std::uint64_t thread_allocation_count() {
 }
 }  // namespace krhr::test
 
+#ifdef KRHR_SANITIZER_THREAD
+// ThreadSanitizer's runtime defines the global operator new/delete itself (a second definition
+// does not link), so under it the count comes from the sanitizer allocator's malloc hook, which
+// sees every allocation of the program: operator new and malloc alike.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+
+namespace {
+void count_malloc(const volatile void*, std::size_t) {
+  ++t_allocations;
+}
+[[maybe_unused]] const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(count_malloc, nullptr);
+}  // namespace
+#else
 void* operator new(std::size_t size) {
   return counted_alloc(size, alignof(std::max_align_t));
 }
@@ -82,3 +100,4 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
   std::free(p);
 }
+#endif

@@ -6,7 +6,9 @@ namespace krhr::test {
 
 // Counts heap allocations made by the calling thread while it is alive. Linking
 // krhr_alloc_counter replaces the global operator new/delete with counting versions, so
-// this sees every `new`, including those of the standard library and Eigen.
+// this sees every `new`, including those of the standard library and Eigen. Under
+// ThreadSanitizer (whose runtime owns operator new) it counts through the sanitizer allocator's
+// malloc hook instead, which sees malloc too.
 //
 //   AllocationCounter counter;
 //   run_cycles();

@@ -1,6 +1,6 @@
 // Runs a krhr process (the station, sim-drives, drives scan/check) for a test: collects its
 // output, waits for lines, talks REST to a station, ends it with a signal.
-import { spawn } from 'node:child_process';
+import { execFileSync, spawn } from 'node:child_process';
 
 const URL_LINE = /krhr: operator station at (http:\/\/\S+)/;
 
@@ -94,4 +94,11 @@ export function canList(testPorts, krhrPorts) {
 // the caller picks new ports and starts again.
 export function lostItsPort(output) {
   return /bind to local port \d+: Address already in use/.test(output);
+}
+
+// True for a sanitizer build of krhr (`krhr --version` says so): instrumented code does not keep
+// 1 kHz (an AddressSanitizer station took 1-1.5 ms a cycle, sim-drives as much), so the
+// tests that need the rate of the real binary run such a build slower.
+export function sanitizerBuild(binary) {
+  return /sanitizer build/.test(execFileSync(binary, ['--version'], { encoding: 'utf8' }));
 }

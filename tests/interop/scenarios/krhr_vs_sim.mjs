@@ -1,6 +1,6 @@
 // Issue 12, 3c: `krhr --can udp://...` (the real-drive path) against `krhr sim-drives` (the
-// simulated robot with physics) in two processes, 1 kHz, from bring-up through more than 10 s
-// of holding the robot to SIGTERM, on this shared 2-core machine.
+// simulated robot with physics) in two processes, 1 kHz (250 Hz for a sanitizer build), from
+// bring-up through more than 10 s of holding the robot to SIGTERM, on this shared 2-core machine.
 //
 // Robust to the machine's stalls by design, not by luck: the supervision windows are seconds
 // (test_config.mjs: heartbeats 50 ms x 60, 1000 missed cycles, a missed-period budget of 1000
@@ -12,7 +12,7 @@
 // stopped. The test asserts behaviour (bring-up, holding without a fault,
 // the drives handed back) and prints the timing figures.
 import { check, note, sleep, waitFor } from '../../browser/lib/check.mjs';
-import { canList, KrhrProcess, lostItsPort } from '../lib/krhr.mjs';
+import { canList, KrhrProcess, lostItsPort, sanitizerBuild } from '../lib/krhr.mjs';
 import { stallTolerant, SUPERVISION_S, writeConfig } from '../lib/test_config.mjs';
 import { freeUdpPorts } from '../lib/udp_bus.mjs';
 
@@ -44,7 +44,12 @@ async function startPair(krhr, simConfig, stationConfig, db) {
 }
 
 export async function run({ krhr, repoRoot, dir, defer }) {
-  const tolerant = stallTolerant(1000);
+  // 1 kHz, the robot's rate; a sanitizer build (CI's) cannot keep it over UDP on 2 cores
+  // (1 kHz: 8176 overruns in 11539 cycles, 86 % of the feedback late or missing), so it runs at
+  // 250 Hz, which node-canopen's tests use too.
+  const rateHz = sanitizerBuild(krhr) ? 250 : 1000;
+  note(`${rateHz} Hz${rateHz < 1000 ? ': a sanitizer build of krhr' : ''}`);
+  const tolerant = stallTolerant(rateHz);
   // Softer hold gains than the robot's (60 N m/rad, 0.25 N m s/rad): over UDP on a loaded machine
   // a TPDO or RPDO often misses its period, and the hold loop must stay stable with two or three
   // periods of delay, not one. With a rotor of 3e-4 kg m^2 the damping gain bounds it
@@ -77,7 +82,7 @@ export async function run({ krhr, repoRoot, dir, defer }) {
   check(/shutdown: 9 of 9 drives pre-operational with the host heartbeat watch cleared/.test(out), 'the station handed every drive back');
   const stopped = /krhr: stopped after (\d+) cycles, (\d+) overruns, wake-up latency p99 ([\d.]+) us, max ([\d.]+) us/.exec(out);
   const feedback = /feedback PDOs of 9 drives: (\d+) in time, (\d+) missing at the deadline, (\d+) arrived late/.exec(out);
-  check(stopped && Number(stopped[1]) > 5000, 'more than 5000 cycles at 1 kHz', stopped?.[0]);
+  check(stopped && Number(stopped[1]) > 5 * rateHz, `more than ${5 * rateHz} cycles at ${rateHz} Hz`, stopped?.[0]);
   note(`station: ${stopped[0]}; ${feedback?.[0]}`);
   await sleep(SUPERVISION_S * 1000 + 500); // past the drives' watch of the host: none may fault now
   check(await sim.stop('SIGTERM') === 0, 'SIGTERM ends sim-drives with exit code 0');
