@@ -26,6 +26,7 @@ add_library(krhr_api STATIC
   api/store_status.cpp
   api/token.cpp
   teach/program_json.cpp
+  teach/program_rules.cpp
   teach/teach_session.cpp
 )
 target_include_directories(krhr_api PUBLIC ${PROJECT_SOURCE_DIR})

@@ -7,6 +7,7 @@
 
 #include "control/controller/mode.hpp"
 #include "server/api/json_depth.hpp"
+#include "server/teach/program_rules.hpp"
 
 namespace krhr::server {
 namespace {
@@ -30,9 +31,6 @@ constexpr std::size_t kMaxSimFaultSpecBytes = 200;
 constexpr double kMaxJogSpeed_m_s = 1.0;
 constexpr double kMaxJogAngular_rad_s = 5.0;
 constexpr double kMaxJogGripper_m_s = 0.2;
-constexpr double kMaxDwell_s = 3600.0;
-constexpr double kMaxWaypointSpeed_m_s = 1.0;
-constexpr double kMaxBlend_m = 0.5;
 constexpr int kMaxWaypointIndex = 10000;
 
 // Sim-hand bounds: generous for a person pushing the platform, small enough to keep the
@@ -225,14 +223,8 @@ bool program_name(Checker& k, const json& args, std::string& out) {
     return k.invalid("args.name", "args.name must be a string: the program's name");
   }
   out = it->get<std::string>();
-  if (out.empty() || out.size() > kMaxProgramNameBytes) {
-    return k.invalid("args.name",
-                     "args.name must have 1 to " + std::to_string(kMaxProgramNameBytes) + " bytes");
-  }
-  for (const unsigned char ch : out) {
-    if (ch < 0x20 || ch == 0x7f) {
-      return k.invalid("args.name", "args.name must not contain control characters");
-    }
+  if (auto problem = program_rules::name_problem("args.name", out)) {
+    return k.invalid("args.name", *problem);
   }
   return true;
 }
@@ -304,10 +296,12 @@ bool parse_motion_or_teach(Checker& k, const std::string& name, const json& args
       return false;
     }
     std::optional<std::optional<double>> dwell;
-    if (!optional_property(k, args, "dwell", 0, kMaxDwell_s, false, "s", false, dwell) ||
-        !optional_property(k, args, "speed", 0, kMaxWaypointSpeed_m_s, true, "m/s", true,
+    if (!optional_property(k, args, "dwell", 0, program_rules::kMaxDwell_s, false, "s", false,
+                           dwell) ||
+        !optional_property(k, args, "speed", 0, program_rules::kMaxSpeed_m_s, true, "m/s", true,
                            t.speed_m_s) ||
-        !optional_property(k, args, "blend", 0, kMaxBlend_m, false, "m", true, t.blend_m)) {
+        !optional_property(k, args, "blend", 0, program_rules::kMaxBlend_m, false, "m", true,
+                           t.blend_m)) {
       return false;
     }
     if (dwell) t.dwell_s = **dwell;

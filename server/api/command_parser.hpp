@@ -16,7 +16,6 @@ namespace krhr::server {
 // Limits of what a client may send.
 inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;
 inline constexpr std::size_t kMaxJsonDepth = 16;
-inline constexpr std::size_t kMaxProgramNameBytes = 64;
 
 // Every command name of protocol 1.
 [[nodiscard]] std::span<const std::string_view> known_command_names() noexcept;

@@ -28,6 +28,7 @@
 #include "server/store/session_store.hpp"
 #include "server/store/store_error.hpp"
 #include "server/teach/program_json.hpp"
+#include "server/teach/program_rules.hpp"
 
 namespace krhr::server {
 namespace {
@@ -40,7 +41,6 @@ constexpr std::int64_t kDefaultMaxPoints = 2000;
 constexpr std::int64_t kMinMaxPoints = 2;
 constexpr std::int64_t kMaxMaxPoints = 100000;
 constexpr std::size_t kMaxNotesBytes = 16 * 1024;
-constexpr std::size_t kMaxWaypoints = 1000;
 constexpr double kQuatNormTolerance = 1e-3;
 constexpr std::size_t kJsonPieceBytes = 64 * 1024;  // pieces of a streamed JSON body
 
@@ -355,21 +355,26 @@ store::Waypoint parse_waypoint(const json& w, std::size_t index, const SessionAp
                                           number_text(o.grip_max_m) + " m");
   }
   out.dwell_s = optional_number(w, prefix, "dwell", "a time in s").value_or(0.0);
-  if (out.dwell_s < 0) {
-    throw invalid(prefix + "dwell",
-                  prefix + "dwell must be >= 0 s, not " + number_text(out.dwell_s));
+  if (!(out.dwell_s >= 0 && out.dwell_s <= program_rules::kMaxDwell_s)) {
+    throw invalid(prefix + "dwell", prefix + "dwell must be >= 0 s and <= " +
+                                        number_text(program_rules::kMaxDwell_s) + " s, not " +
+                                        number_text(out.dwell_s));
   }
   out.speed_m_s = optional_number(w, prefix, "speed", "a speed in m/s or null");
-  if (out.speed_m_s && !(*out.speed_m_s > 0)) {
-    throw invalid(prefix + "speed", prefix + "speed must be > 0 m/s or null (the default), not " +
-                                        number_text(*out.speed_m_s));
+  if (out.speed_m_s && !(*out.speed_m_s > 0 && *out.speed_m_s <= program_rules::kMaxSpeed_m_s)) {
+    throw invalid(prefix + "speed",
+                  prefix +
+                      "speed must be > 0 m/s and <= " + number_text(program_rules::kMaxSpeed_m_s) +
+                      " m/s or null (the default), not " + number_text(*out.speed_m_s));
   }
   out.blend_m = optional_number(w, prefix, "blend", "a radius in m or null");
-  if (out.blend_m && !(*out.blend_m >= 0)) {
-    throw invalid(prefix + "blend", prefix + "blend must be >= 0 m or null (stop at it), not " +
-                                        number_text(*out.blend_m));
+  if (out.blend_m && !(*out.blend_m >= 0 && *out.blend_m <= program_rules::kMaxBlend_m)) {
+    throw invalid(prefix + "blend",
+                  prefix +
+                      "blend must be >= 0 m and <= " + number_text(program_rules::kMaxBlend_m) +
+                      " m or null (stop at it), not " + number_text(*out.blend_m));
   }
-  if (out.blend_m.value_or(0) > 0 && out.dwell_s > 0) {
+  if (program_rules::dwells_and_blends(out.dwell_s, out.blend_m.value_or(0))) {
     throw invalid(prefix + "blend",
                   "a waypoint either blends (blend > 0) or dwells (dwell > 0), not both");
   }
@@ -382,20 +387,16 @@ ProgramBody parse_program(const HttpRequest& req, const SessionApiOptions& o) {
   ProgramBody p;
   if (!body.contains("name") || !body["name"].is_string()) {
     throw invalid("name", "name is required: a text of 1 to " +
-                              std::to_string(kMaxProgramNameBytes) + " bytes");
+                              std::to_string(program_rules::kMaxNameBytes) + " bytes");
   }
   p.name = body["name"].get<std::string>();
-  if (p.name.empty() || p.name.size() > kMaxProgramNameBytes) {
-    throw invalid("name", "name must have 1 to " + std::to_string(kMaxProgramNameBytes) +
-                              " bytes, not " + std::to_string(p.name.size()));
-  }
+  if (auto problem = program_rules::name_problem("name", p.name)) throw invalid("name", *problem);
   if (!body.contains("waypoints") || !body["waypoints"].is_array()) {
     throw invalid("waypoints", "waypoints is required: an array of waypoints");
   }
   const json& points = body["waypoints"];
-  if (points.size() > kMaxWaypoints) {
-    throw invalid("waypoints", "a program has at most " + std::to_string(kMaxWaypoints) +
-                                   " waypoints, not " + std::to_string(points.size()));
+  if (auto problem = program_rules::waypoint_count_problem(points.size())) {
+    throw invalid("waypoints", *problem);
   }
   for (std::size_t i = 0; i < points.size(); ++i)
     p.waypoints.push_back(parse_waypoint(points[i], i, o));

@@ -7,6 +7,7 @@
 #include "control/controller/mode.hpp"
 #include "control/controller/trajectory/planned_path.hpp"
 #include "server/teach/program_json.hpp"
+#include "server/teach/program_rules.hpp"
 
 namespace krhr::server {
 namespace {
@@ -72,7 +73,7 @@ std::optional<TeachReply> apply_properties(const TeachArgs& a, store::Waypoint& 
   if (a.dwell_s) w.dwell_s = *a.dwell_s;
   if (a.speed_m_s) w.speed_m_s = *a.speed_m_s;
   if (a.blend_m) w.blend_m = *a.blend_m;
-  if (w.dwell_s > 0 && w.blend_m.value_or(0) > 0) {
+  if (program_rules::dwells_and_blends(w.dwell_s, w.blend_m.value_or(0))) {
     return error("invalid", a.blend_m ? "args.blend" : "args.dwell",
                  "a waypoint either dwells (dwell > 0) or blends (blend > 0), not both");
   }
@@ -200,10 +201,8 @@ TeachReply TeachSession::record(const TeachArgs& a) {
   store::Waypoint w = waypoint_from_state(s, deps_.geometry);
   if (auto e = apply_properties(a, w)) return *e;
   std::lock_guard lock(mutex_);
-  if (waypoints_.size() > static_cast<std::size_t>(trajectory::kMaxPathSegments)) {
-    return error(
-        "refused", "",
-        "a program has at most " + std::to_string(trajectory::kMaxPathSegments + 1) + " waypoints");
+  if (auto problem = program_rules::waypoint_count_problem(waypoints_.size() + 1)) {
+    return error("refused", "", *problem);
   }
   const std::size_t at = a.index ? static_cast<std::size_t>(*a.index) : waypoints_.size();
   if (at > waypoints_.size()) {
@@ -302,6 +301,10 @@ TeachReply TeachSession::load(const TeachArgs& a) {
   if (!program) {
     return error("invalid", "args.name",
                  "no program named '" + a.program_name + "' (see GET /api/programs)");
+  }
+  // Saved before the rules were one (REST took up to 1000 waypoints): it could never be played.
+  if (auto problem = program_rules::waypoint_count_problem(program->waypoints.size())) {
+    return error("refused", "", "program '" + program->name + "': " + *problem);
   }
   std::lock_guard lock(mutex_);
   if (!waypoints_.empty() || !name_.empty()) remember("load program '" + program->name + "'");

@@ -6,6 +6,7 @@
 #include "control/controller/params.hpp"
 #include "server/api/command_parser.hpp"
 #include "server/api/messages.hpp"
+#include "server/teach/program_rules.hpp"
 #include "tests/fuzz/harness.hpp"
 
 namespace krhr::fuzz {
@@ -63,7 +64,7 @@ void check_outcome(std::string_view text, const server::ParseOutcome& o,
   if (t.dwell_s) check_finite(*t.dwell_s, "dwell");
   if (t.speed_m_s && *t.speed_m_s) check_finite(**t.speed_m_s, "speed");
   if (t.blend_m && *t.blend_m) check_finite(**t.blend_m, "blend");
-  check(t.program_name.size() <= server::kMaxProgramNameBytes, "program name too long");
+  check(t.program_name.size() <= server::program_rules::kMaxNameBytes, "program name too long");
   // Names end up in acks and events, which are dumped strictly.
   (void)json(t.program_name).dump();
 }

@@ -12,6 +12,7 @@
 
 #include "server/net/station_server.hpp"
 #include "server/store/session_store.hpp"
+#include "server/teach/program_rules.hpp"
 #include "tests/server/ws_test_client.hpp"
 #include "tests/station/station_fixture.hpp"
 #include "tests/store/store_test_support.hpp"
@@ -579,6 +580,16 @@ TEST_F(SessionApiTest, InvalidProgramsAreRefusedNamingTheField) {
   w["blend"] = -0.01;
   refused(w, "waypoints[1].blend", ">= 0 m");
   w = waypoint(0.01);
+  w["speed"] = 1.5;
+  refused(w, "waypoints[1].speed", "<= 1 m/s");
+  w = waypoint(0.01);
+  w["dwell"] = 7200;
+  refused(w, "waypoints[1].dwell", "<= 3600 s");
+  w = waypoint(0.01);
+  w["dwell"] = 0;
+  w["blend"] = 0.6;
+  refused(w, "waypoints[1].blend", "<= 0.5 m");
+  w = waypoint(0.01);
   w["blend"] = 0.01;  // with dwell 0.5
   refused(w, "waypoints[1].blend", "not both");
   w = waypoint(0.01);
@@ -605,6 +616,14 @@ TEST_F(SessionApiTest, InvalidProgramsAreRefusedNamingTheField) {
   program(R"({"waypoints":[]})", "name", "required");
   program(R"({"name":"","waypoints":[]})", "name", "1 to 64 bytes");
   program(R"({"name":"p","waypoints":{}})", "waypoints", "array");
+  program(R"({"name":"a\u0007b","waypoints":[]})", "name", "control characters");
+  // The planner's capacity, as the WebSocket editor has it: what is saved can be played.
+  json too_long = {{"name", "long"}, {"waypoints", json::array()}};
+  for (std::size_t i = 0; i <= server::program_rules::kMaxWaypoints; ++i) {
+    too_long["waypoints"].push_back(waypoint(0.001 * static_cast<double>(i % 10)));
+  }
+  program(too_long.dump(), "waypoints",
+          "at most " + std::to_string(server::program_rules::kMaxWaypoints) + " waypoints");
   program(R"({"name":"p","waypoints":[],"speed":1})", "speed", "allowed: name, waypoints");
   program("[1,2]", "", "JSON object");
   program(std::string(200, '[') + std::string(200, ']'), "", "nested");

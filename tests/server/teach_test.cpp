@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <thread>
+#include <vector>
 
+#include "server/teach/program_rules.hpp"
 #include "server/teach/store_program_repository.hpp"
 #include "tests/server/json_schema_check.hpp"
 #include "tests/server/live_station.hpp"
@@ -154,6 +157,48 @@ TEST_F(Teach, RecordsPlaysSavesAndLoadsAProgram) {
   EXPECT_EQ((*loaded)["waypoints"].size(), 3u);
   EXPECT_EQ((*loaded)["waypoints"][1]["dwell"], 0.2);
   EXPECT_EQ(command("load_program", {{"name", "nope"}})["field"], "args.name");
+}
+
+// One set of program rules (issue 17): a program as long as they allow is one the planner plays;
+// a longer one stored before the rules were one (REST took 1000) is refused when loaded,
+// naming the limit, instead of loading and then never playing.
+TEST_F(Teach, AProgramAsLongAsTheRulesAllowPlaysAndALongerStoredOneIsRefusedAtLoad) {
+  const json s = wait_mode("hold");
+  ASSERT_TRUE(s.contains("pose")) << s.dump();
+  const auto points = [&](std::size_t n) {
+    // A circle of 5 mm radius through the held pose, at the held orientation and opening.
+    std::vector<store::Waypoint> out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * static_cast<double>(i) / static_cast<double>(n);
+      store::Waypoint& w = out[i];
+      for (int k = 0; k < 3; ++k)
+        w.p_m[k] = s["pose"]["p"][k].get<double>();
+      w.p_m[0] += 0.005 * (std::cos(a) - 1);
+      w.p_m[1] += 0.005 * std::sin(a);
+      for (int k = 0; k < 4; ++k)
+        w.quat_wxyz[k] = s["pose"]["quat_wxyz"][k].get<double>();
+      w.gripper_opening_m = s["gripper"]["opening"].get<double>();
+    }
+    return out;
+  };
+  const std::size_t most = program_rules::kMaxWaypoints;
+  programs_.save("longest", points(most));
+  programs_.save("too long", points(most + 1));
+
+  ASSERT_EQ(command("load_program", {{"name", "longest"}})["type"], "ack");
+  const json play = move_to_start_and_play();
+  ASSERT_EQ(play["type"], "ack") << play.dump();
+  EXPECT_EQ(play["segments"], static_cast<int>(most) - 1);
+  wait_mode("playback", 30s);
+  EXPECT_EQ(command("stop")["type"], "ack");
+  wait_mode("hold");
+
+  const json refused = command("load_program", {{"name", "too long"}});
+  ASSERT_EQ(refused["type"], "error") << refused.dump();
+  EXPECT_EQ(refused["code"], "refused");
+  EXPECT_NE(refused["message"].get<std::string>().find("at most " + std::to_string(most)),
+            std::string::npos)
+      << refused.dump();
 }
 
 TEST_F(Teach, EditsWaypointsWithoutReteaching) {
