@@ -100,24 +100,36 @@ export async function run({ station, newPage, shot }) {
   check(/from waypoint 1/.test(await page.textContent('#page-teach [data-ref="toStartNote"]')), 'Play away from the start offers Move to start',
         (await page.textContent('#page-teach [data-ref="toStartNote"]')).trim());
 
-  // Move to start: hold the button until the robot is at waypoint 1.
+  // Move to start: hold the button until the robot is at waypoint 1. It is hold-to-run: a stall
+  // of the page beyond the station's 300 ms deadman stops the robot short of the start, as it
+  // must (seen on a loaded machine: the robot back in hold 60 mm short, the button still
+  // pressed); then the test does what an operator does, lets go and holds it again.
   const start = program.waypoints[0].p;
   const toStart = page.locator('#page-teach [data-ref="toStart"]');
-  // The page enables the button on a later frame (the robot resting, the program known); a
-  // press on a disabled button does nothing, which a busy machine made the test do.
-  await waitFor(() => toStart.isEnabled(), 'Move to start enabled', { timeoutMs: 30000 });
-  const box = await toStart.boundingBox();
-  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-  await page.mouse.down();
-  try {
-    await waitFor(async () => {
-      const s = await stateOf(page);
-      return dist(s.pose.p, start) < 0.002 && ['idle', 'finished'].includes(s.playback?.state ?? 'idle');
-    }, 'the robot at the first waypoint', { timeoutMs: 30000, intervalMs: 50 });
-  } finally {
-    await page.mouse.up();
+  let arrived = false;
+  for (let attempt = 1; attempt <= 5 && !arrived; ++attempt) {
+    // The page enables the button on a later frame (the robot resting, the program known); a
+    // press on a disabled button does nothing, which a busy machine made the test do.
+    await waitFor(() => toStart.isEnabled(), 'Move to start enabled', { timeoutMs: 30000 });
+    const box = await toStart.boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    const pressedAt = Date.now();
+    let outcome;
+    try {
+      outcome = await waitFor(async () => {
+        const s = await stateOf(page);
+        if (dist(s.pose.p, start) < 0.002 && ['idle', 'finished'].includes(s.playback?.state ?? 'idle')) return 'arrived';
+        if (Date.now() - pressedAt > 2000 && s.mode === 'hold') return `stopped ${(dist(s.pose.p, start) * 1000).toFixed(1)} mm short`;
+        return false;
+      }, 'the robot at the first waypoint', { timeoutMs: 60000, intervalMs: 50 });
+    } finally {
+      await page.mouse.up();
+    }
+    arrived = outcome === 'arrived';
+    if (!arrived) note(`move to start, press ${attempt}: ${outcome}; holding it again`);
   }
-  check(true, 'move to start (hold-to-run) brings the robot to waypoint 1');
+  check(arrived, 'move to start (hold-to-run) brings the robot to waypoint 1');
   await waitMode(page, 'hold');
 
   // Play: sample the mode often enough to see playback, then hold again.
