@@ -15,6 +15,7 @@ add_library(krhr_api STATIC
   api/messages.cpp
   api/metrics.cpp
   api/process_heap.cpp
+  api/recorded_bodies.cpp
   api/operator_lease.cpp
   api/param_restore.cpp
   api/param_set_routes.cpp

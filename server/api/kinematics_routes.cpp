@@ -5,8 +5,8 @@
 #include <string>
 
 #include "control/kinematics/kinematics_state.hpp"
-#include "control/rt/kinematics_snapshot.hpp"
 #include "server/api/messages.hpp"
+#include "server/api/recorded_bodies.hpp"
 #include "server/api/rest_api.hpp"
 
 namespace krhr::server {
@@ -48,15 +48,7 @@ void add_kinematics_routes(Router& router, const kin::Geometry& geometry) {
                  return reply(json_error(req, http::status::unprocessable_entity, "no_solution",
                                          "theta", kin::to_string(st)));
                }
-               rt::StateSnapshot s;
-               rt::copy_kinematics(state, s);
-               reply(json_response(
-                   req, http::status::ok,
-                   {{"pose", pose_json(s)},
-                    {"gripper", {{"opening", s.gripper_opening_m}, {"offset", s.gripper_offset_m}}},
-                    {"beta", {s.beta[0], s.beta[1], s.beta[2]}},
-                    {"bodies", bodies_json(s)},
-                    {"valid", state.valid}}));
+               reply(json_response(req, http::status::ok, kinematics_bodies_json(state)));
              });
 }
 

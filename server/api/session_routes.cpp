@@ -21,6 +21,7 @@
 #include "server/api/json_depth.hpp"
 #include "server/api/lease_gate.hpp"
 #include "server/api/mcap_export_route.hpp"
+#include "server/api/recorded_bodies.hpp"
 #include "server/api/response_budget.hpp"
 #include "server/api/rest_api.hpp"
 #include "server/api/token.hpp"
@@ -280,15 +281,8 @@ void only_keys(const json& object, const std::string& prefix,
 }
 
 void require_operator(const HttpRequest& req, const std::string& token, std::string_view what) {
-  switch (check_bearer(req, token)) {
-    case BearerCheck::kMissing:
-      throw RequestError{http::status::unauthorized, "unauthorized", "",
-                         std::string(what) + " needs Authorization: Bearer <operator token>"};
-    case BearerCheck::kWrong:
-      throw RequestError{http::status::forbidden, "forbidden", "",
-                         "the bearer token is not the operator token"};
-    case BearerCheck::kOk:
-      return;
+  if (auto refusal = bearer_refusal(check_bearer(req, token), what)) {
+    throw RequestError{refusal->status, std::move(refusal->code), "", std::move(refusal->message)};
   }
 }
 
@@ -578,6 +572,46 @@ struct SessionApi::Impl : std::enable_shared_from_this<SessionApi::Impl> {
     const std::int64_t id = path_id(params, "session");
     serve(req, reply, [id](store::SessionStore& s, const HttpRequest& head) {
       return json_response(head, http::status::ok, details_json(s.session(id)));
+    });
+  }
+
+  // The links of the recorded instant nearest before t, with the session's own geometry and
+  // the recorded pose as the forward kinematics' seed (recorded_bodies.hpp).
+  void get_bodies(const HttpRequest& req, const PathParams& params, const Reply& reply) {
+    const QueryParams query = query_params(req, {"t"});
+    const std::int64_t id = path_id(params, "session");
+    const auto t_text = param(query, "t");
+    if (!t_text) {
+      throw invalid("t",
+                    "t is required: the instant to draw, in seconds since the session started");
+    }
+    const double t = parse_seconds("t", *t_text);
+    serve(req, reply, [id, t](store::SessionStore& s, const HttpRequest& head) {
+      const store::SessionDetails details = s.session(id);
+      const std::optional<rt::Sample> sample = s.sample_at(id, t);
+      if (!sample) {
+        throw RequestError{http::status::not_found, "not_found", "t",
+                           "session " + std::to_string(id) + " has no samples"};
+      }
+      kin::Geometry geometry;
+      try {
+        geometry = recorded_geometry(details.config_json, id);
+      } catch (const std::exception& e) {
+        throw RequestError{http::status::unprocessable_entity, "no_geometry", "id", e.what()};
+      }
+      kin::KinematicsState state;
+      const kin::KinStatus status = recorded_state(geometry, *sample, state);
+      if (status != kin::KinStatus::kOk) {
+        throw RequestError{http::status::unprocessable_entity, "no_solution", "t",
+                           "the joints recorded at t = " + number_text(sample->t_s) +
+                               " s have no forward kinematics solution with the session's "
+                               "geometry: " +
+                               std::string(kin::to_string(status))};
+      }
+      json body = kinematics_bodies_json(state);
+      body["t"] = sample->t_s;
+      body["seeded"] = !state.fk_cold_start;
+      return json_response(head, http::status::ok, body);
     });
   }
 
@@ -918,6 +952,7 @@ void SessionApi::add_routes(Router& router) {
   add(http::verb::get, "/api/sessions/{id}", &Impl::get_session);
   add(http::verb::patch, "/api/sessions/{id}", &Impl::patch_session);
   add(http::verb::delete_, "/api/sessions/{id}", &Impl::delete_session);
+  add(http::verb::get, "/api/sessions/{id}/bodies", &Impl::get_bodies);
   add(http::verb::get, "/api/sessions/{id}/events", &Impl::get_events);
   add(http::verb::get, "/api/sessions/{id}/samples", &Impl::get_samples);
   add(http::verb::get, "/api/sessions/{id}/export.csv", &Impl::export_csv);

@@ -47,6 +47,7 @@ struct SessionApiOptions {
 //
 //   GET    /api/sessions?page=&per_page=            newest first
 //   GET    /api/sessions/{id}
+//   GET    /api/sessions/{id}/bodies?t=                                links of a recorded instant
 //   GET    /api/sessions/{id}/events?limit=&after=                     paged, time order
 //   GET    /api/sessions/{id}/samples?from=&to=&fields=&max_points=   min/max decimated
 //   GET    /api/sessions/{id}/export.csv?from=&to=&fields=            streamed (chunked)

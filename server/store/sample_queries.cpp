@@ -402,6 +402,17 @@ std::size_t SessionStore::read_samples(std::int64_t id, double from_t, double to
   return n;
 }
 
+std::optional<rt::Sample> SessionStore::sample_at(std::int64_t id, double t_s) {
+  if (std::isnan(t_s)) throw BadRequestError("the instant must be a number of seconds");
+  const std::string select =
+      "SELECT " + sample_select_list() + " FROM samples WHERE session_id = ?";
+  Statement before(db_, select + " AND t <= ? ORDER BY t DESC, rowid DESC LIMIT 1");
+  if (before.bind(1, id).bind(2, t_s).step()) return read_sample(before, 0);
+  Statement first(db_, select + " ORDER BY t, rowid LIMIT 1");
+  if (first.bind(1, id).step()) return read_sample(first, 0);
+  return std::nullopt;
+}
+
 void SessionStore::export_csv(std::int64_t id, double from_t, double to_t,
                               std::span<const std::string> fields, std::ostream& out) {
   export_csv(id, from_t, to_t, fields, [&](std::string_view l) {

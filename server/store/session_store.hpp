@@ -129,6 +129,10 @@ class SessionStore {
   std::size_t read_samples(std::int64_t id, double from_t, double to_t, SampleCursor& cursor,
                            std::size_t limit, std::vector<rt::Sample>& out);
 
+  // The sample of session `id` nearest before an instant: the last with t <= t_s, or the first
+  // when all are later; none when the session has no samples. One indexed query each way.
+  [[nodiscard]] std::optional<rt::Sample> sample_at(std::int64_t id, double t_s);
+
   // --- programs (program_store.cpp) ---
   // Creates the program or replaces its waypoints, atomically. Returns its id.
   std::int64_t save_program(std::string_view name, std::span<const Waypoint> waypoints);

@@ -10,9 +10,11 @@
 #include <mutex>
 #include <sstream>
 
+#include "control/config/robot_config.hpp"
 #include "server/net/station_server.hpp"
 #include "server/store/session_store.hpp"
 #include "server/teach/program_rules.hpp"
+#include "tests/server/recorded_sample.hpp"
 #include "tests/server/ws_test_client.hpp"
 #include "tests/station/station_fixture.hpp"
 #include "tests/store/store_test_support.hpp"
@@ -398,6 +400,51 @@ TEST_F(SessionApiTest, BadSampleRequestsNameWhatIsWrongAndWhatIsAllowed) {
   const json none = samples("from=100&to=200").json();
   EXPECT_EQ(none["source_rows"], 0);
   EXPECT_TRUE(none["t"].empty());
+}
+
+TEST_F(SessionApiTest, BodiesOfARecordedInstantComeFromTheSessionsOwnGeometryAndPose) {
+  // A session recorded with another geometry than the live station's (the default one).
+  const kin::Geometry recorded = kin::general_geometry();
+  std::vector<rt::Sample> samples;
+  for (int k = 0; k < 3; ++k) {
+    bool solved = false;
+    samples.push_back(recorded_sample(
+        recorded, pose_near_home(recorded, {0.01 * k, -0.005 * k, 0.01}, 0.1 * k, {0, 1, 1}),
+        0.5 * k, solved));
+    ASSERT_TRUE(solved) << k;
+  }
+  std::int64_t id = 0;
+  {
+    store::SessionStore store(db_);
+    id = store.begin_session("1.0", json{{"geometry", config::geometry_to_json(recorded)}}.dump(),
+                             1000);
+    store::test::write_session_data(db_, id, samples);
+    store.end_session(id, store::EndReason::kStopped);
+  }
+
+  const HttpResult r = get(session_path(id, "/bodies?t=0.7"));
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json body = r.json();
+  EXPECT_DOUBLE_EQ(body["t"].get<double>(), 0.5) << "the last sample at or before t";
+  EXPECT_TRUE(body["seeded"].get<bool>());
+  EXPECT_TRUE(body["valid"].get<bool>());
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR(body["pose"]["p"][k].get<double>(), samples[1].p_m[k], 1e-9);
+    const json& leg = body["bodies"]["legs"][k];
+    const auto at = [&](const char* name) {
+      return kin::Vector3d(leg[name][0].get<double>(), leg[name][1].get<double>(),
+                           leg[name][2].get<double>());
+    };
+    EXPECT_NEAR((at("E") - at("O")).norm(), recorded.l2, 1e-9);
+    EXPECT_NEAR((at("r") - at("E")).norm(), recorded.l3, 1e-9);
+  }
+
+  expect_error(get(session_path(old_id_, "/bodies?t=1")), 422, "id", "geometry");
+  expect_error(get(session_path(faulted_id_, "/bodies?t=0")), 404, "t", "no samples");
+  expect_error(get(session_path(999, "/bodies?t=0")), 404, "id");
+  expect_error(get(session_path(id, "/bodies")), 400, "t", "t is required");
+  expect_error(get(session_path(id, "/bodies?t=soon")), 400, "t", "number of seconds");
+  expect_error(get(session_path(id, "/bodies?t=1&theta=0")), 400, "theta", "allowed: t");
 }
 
 TEST_F(SessionApiTest, CsvExportIsStreamedWithUnitsAndRoundTripsEveryNumberExactly) {

@@ -44,8 +44,14 @@ export async function run({ station, newPage, shot }) {
   const over = page.locator('#page-review .uplot .u-over').first();
   const box = await over.boundingBox();
   const replayAt = async (fx) => {
+    const before = await page.evaluate(() => window.krhr.pages.review.linksKey ?? null);
     await page.mouse.move(box.x + box.width * fx, box.y + box.height / 2);
-    await sleep(400); // the links come from GET /api/kinematics/bodies
+    // The links come from GET /api/sessions/{id}/bodies?t= (the review's store worker): wait
+    // for the answer about this instant, not for a fixed time.
+    await waitFor(() => page.evaluate((k) => {
+      const r = window.krhr.pages.review;
+      return !r.linksBusy && !r.pendingLinks && (r.linksKey ?? null) !== k;
+    }, before), 'the links of the hovered instant', { timeoutMs: 20000, intervalMs: 50 });
     return page.evaluate(() => {
       const r = window.krhr.pages.review;
       return {

@@ -500,23 +500,26 @@ export class ReviewPage {
   }
 
   // Links are not recorded, only the joints: the station computes the bodies of the recorded
-  // theta (GET /api/kinematics/bodies). One request at a time; the latest cursor position wins.
-  // The same joints again (the open shows the pinned row twice) ask for nothing.
-  #replayLinks(theta) {
-    const key = theta.join(',');
-    if (key === (this.pendingTheta ?? this.linksTheta)?.join(',')) return;
-    this.pendingTheta = theta;
+  // instant with the session's own geometry, seeded with the recorded pose
+  // (GET /api/sessions/{id}/bodies?t=). One request at a time; the latest cursor position
+  // wins. The same instant again (the open shows the pinned row twice) asks for nothing. When
+  // the links cannot be computed (a session stored without its geometry) the recorded pose is
+  // drawn alone.
+  #replayLinks(t, fallback) {
+    const key = `${this.sessionId}@${t}`;
+    if (key === (this.pendingLinks?.key ?? this.linksKey)) return;
+    this.pendingLinks = { key, url: `/api/sessions/${this.sessionId}/bodies?t=${t}`, fallback };
     if (this.linksBusy) return;
     this.linksBusy = true;
     const next = () => {
-      const angles = this.pendingTheta;
-      this.pendingTheta = null;
-      this.linksTheta = angles;
-      get(`/api/kinematics/bodies?theta=${angles.join(',')}`)
+      const ask = this.pendingLinks;
+      this.pendingLinks = null;
+      this.linksKey = ask.key;
+      get(ask.url)
         .then((r) => this.replay?.update(r))
-        .catch(() => { this.linksTheta = null; })
+        .catch(() => { this.linksKey = null; this.replay?.update(ask.fallback); })
         .finally(() => {
-          if (this.pendingTheta) next();
+          if (this.pendingLinks) next();
           else this.linksBusy = false;
         });
     };
@@ -531,13 +534,7 @@ export class ReviewPage {
     const q = [at('q_w'), at('q_x'), at('q_y'), at('q_z')];
     if (p.some((v) => v == null) || q.some((v) => v == null)) return;
     const gripper = { opening: at('gripper_opening') ?? 0.04, offset: at('gripper_offset') ?? 0 };
-    const theta = Array.from({ length: 9 }, (_, j) => at(`theta_${j + 1}`));
-    if (theta.every((v) => v != null)) {
-      this.#replayLinks(theta);
-    } else {
-      this.linksTheta = null; // the links are not shown: the next joints are asked for
-      this.replay.update({ pose: { p, quat_wxyz: q }, gripper });
-    }
+    this.#replayLinks(row.t, { pose: { p, quat_wxyz: q }, gripper });
     const mode = row.mode ?? '–';
     setText(this.refs.instant, `t ${fix3(row.t - this.main.t0)} s · ${mode}`);
     const [roll, pitch, yaw] = rpyOfQuat(q);
