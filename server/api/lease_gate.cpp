@@ -11,17 +11,10 @@ std::optional<HttpResponse> refuse_without_lease(const HttpRequest& req,
                                                  const LeaseAuthority& authority,
                                                  std::string_view action) {
   const auto token = bearer_token(req);
-  if (!token) {
-    HttpResponse res =
-        json_error(req, http::status::unauthorized, "unauthorized", "",
-                   std::string(action) + " needs Authorization: Bearer <operator token>");
-    res.set(http::field::www_authenticate, "Bearer");
-    return res;
-  }
-  if (!authority.is_operator_token(*token)) {
-    return json_error(req, http::status::forbidden, "forbidden", "",
-                      "the bearer token is not the operator token");
-  }
+  const BearerCheck check = !token                                ? BearerCheck::kMissing
+                            : authority.is_operator_token(*token) ? BearerCheck::kOk
+                                                                  : BearerCheck::kWrong;
+  if (auto refusal = bearer_refusal(check, action)) return bearer_refusal_response(req, *refusal);
   const auto lease = req.find(boost::beast::string_view(kLeaseHeader.data(), kLeaseHeader.size()));
   const std::string_view key = lease == req.end()
                                    ? std::string_view()

@@ -43,17 +43,9 @@ HttpResponse failure_response(const HttpRequest& req, const Failure& f) {
 // The one check of every write here: the operator's bearer token, as PUT /api/params.
 std::optional<Failure> authorize_write(const HttpRequest& req, const ApiBackend& backend,
                                        std::string_view what) {
-  switch (check_bearer(req, backend.operator_token())) {
-    case BearerCheck::kMissing:
-      return Failure{http::status::unauthorized, "unauthorized", "",
-                     std::string(what) + " needs Authorization: Bearer <operator token>"};
-    case BearerCheck::kWrong:
-      return Failure{http::status::forbidden, "forbidden", "",
-                     "the bearer token is not the operator token"};
-    case BearerCheck::kOk:
-      break;
-  }
-  return std::nullopt;
+  auto refusal = bearer_refusal(check_bearer(req, backend.operator_token()), what);
+  if (!refusal) return std::nullopt;
+  return Failure{refusal->status, std::move(refusal->code), "", std::move(refusal->message)};
 }
 
 std::optional<Failure> check_set_name(const std::string& name) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "server/api/peer_key.hpp"
+#include "server/api/rest_api.hpp"
 
 namespace krhr::server {
 namespace {
@@ -144,6 +145,28 @@ BearerCheck check_bearer(const HttpRequest& req, std::string_view operator_token
   const auto presented = bearer_token(req);
   if (!presented) return BearerCheck::kMissing;
   return tokens_equal(operator_token, *presented) ? BearerCheck::kOk : BearerCheck::kWrong;
+}
+
+std::optional<BearerRefusal> bearer_refusal(BearerCheck check, std::string_view action) {
+  switch (check) {
+    case BearerCheck::kMissing:
+      return BearerRefusal{http::status::unauthorized, "unauthorized",
+                           std::string(action) + " needs Authorization: Bearer <operator token>"};
+    case BearerCheck::kWrong:
+      return BearerRefusal{http::status::forbidden, "forbidden",
+                           "the bearer token is not the operator token"};
+    case BearerCheck::kOk:
+      break;
+  }
+  return std::nullopt;
+}
+
+HttpResponse bearer_refusal_response(const HttpRequest& req, const BearerRefusal& refusal) {
+  HttpResponse res = json_error(req, refusal.status, refusal.code, "", refusal.message);
+  if (refusal.status == http::status::unauthorized) {
+    res.set(http::field::www_authenticate, "Bearer");
+  }
+  return res;
 }
 
 std::string presented_upgrade_token(const HttpRequest& upgrade) {

@@ -41,6 +41,20 @@ enum class BearerCheck : std::uint8_t { kMissing, kWrong, kOk };
 [[nodiscard]] BearerCheck check_bearer(const HttpRequest& req,
                                        std::string_view operator_token) noexcept;
 
+// What every REST write answers when the bearer check fails: 401 `unauthorized` without a
+// token (with `WWW-Authenticate: Bearer`), 403 `forbidden` with a wrong one; `action` names what
+// was asked ("saving a parameter set"). Nothing for kOk.
+struct BearerRefusal {
+  http::status status;
+  std::string code;
+  std::string message;
+};
+[[nodiscard]] std::optional<BearerRefusal> bearer_refusal(BearerCheck check,
+                                                          std::string_view action);
+// The refusal as a JSON error response (the WWW-Authenticate header on a 401).
+[[nodiscard]] HttpResponse bearer_refusal_response(const HttpRequest& req,
+                                                   const BearerRefusal& refusal);
+
 // The WebSocket subprotocol that carries the token in a browser's upgrade request (the one
 // header a page can set): the page offers `krhr` and `krhr.token.<TOKEN>`; the server answers
 // `krhr`.
