@@ -87,7 +87,14 @@ try {
     code = SKIP;
   } else {
     console.error(`browser test ${scenario}: ${e.stack || e.message}`);
-    if (station) console.error(`--- krhr output (last 3000 characters) ---\n${station.output().slice(-3000)}`);
+    if (station) {
+      // The events and faults it printed, then its last status lines (one a second).
+      const lines = station.output().split('\n');
+      const status = lines.filter((l) => /^t=\s/.test(l));
+      const said = lines.filter((l) => l.trim() && !/^t=\s/.test(l)).join('\n');
+      console.error(`--- krhr output but its status lines (last 4000 characters) ---\n${said.slice(-4000)}`);
+      console.error(`--- krhr's last status lines ---\n${status.slice(-3).join('\n')}`);
+    }
     code = 1;
   }
 } finally {
