@@ -53,6 +53,27 @@ function(krhr_test_target target)
   krhr_use_pch(${target} test)
 endfunction()
 
+# One CTest entry per scenario of a node runner (tests/browser, ecosystem, interop):
+# `node RUNNER <scenario> --krhr <krhr> ARGS...`, named <PREFIX>_<scenario>, labelled PREFIX,
+# serial (each runs the 1 kHz simulation on 2 cores). Exit code 77 = skipped: node or the
+# runner's packages missing outside CI (under CI=... a failure).
+find_program(KRHR_NODE node)
+function(krhr_add_node_scenarios)
+  cmake_parse_arguments(arg "" "PREFIX;RUNNER;TIMEOUT" "SCENARIOS;ARGS" ${ARGN})
+  foreach(scenario IN LISTS arg_SCENARIOS)
+    set(name ${arg_PREFIX}_${scenario})
+    if(KRHR_NODE)
+      add_test(NAME ${name} COMMAND ${KRHR_NODE} ${arg_RUNNER} ${scenario}
+                                    --krhr $<TARGET_FILE:krhr> ${arg_ARGS})
+    else()
+      add_test(NAME ${name}
+               COMMAND sh -c "echo '${arg_PREFIX} test: node not found (run .ci/setup)'; [ -z \"$CI\" ] && exit 77; exit 1")
+    endif()
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${arg_TIMEOUT}
+                                            RUN_SERIAL TRUE LABELS ${arg_PREFIX})
+  endforeach()
+endfunction()
+
 option(KRHR_CI_STAGES "Also build and test the ThreadSanitizer and fuzz stages" OFF)
 set(KRHR_TSAN_TEST_FOLDERS rt can store server app CACHE STRING
     "Test folders the ThreadSanitizer stage builds and runs")

@@ -7,61 +7,38 @@ import { existsSync, mkdirSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromiumPresent, CHROMIUM, launchBrowser, newPage } from './lib/browser.mjs';
-import { checksPassed, Skip } from './lib/check.mjs';
+import { missing, runScenario, scenarioCommandLine } from './lib/scenario_runner.mjs';
 import { startStation } from './lib/station.mjs';
 
-const SKIP = 77;
 const here = dirname(fileURLToPath(import.meta.url));
-const argv = process.argv.slice(2);
-const scenario = argv[0];
-const opt = (name, fallback = null) => {
-  const i = argv.indexOf(`--${name}`);
-  return i > 0 && i + 1 < argv.length ? argv[i + 1] : fallback;
-};
-const krhr = opt('krhr');
-const artifacts = resolve(opt('artifacts', join(process.cwd(), 'artifacts')));
+const { scenario, file, krhr, opt } =
+  scenarioCommandLine(here, ' [--artifacts DIR] [--web DIR] [--docs DIR]');
+const artifacts = resolve(opt('artifacts') ?? join(process.cwd(), 'artifacts'));
 const web = opt('web');
 const docs = opt('docs');
 
-function missing(what) {
-  if (process.env.CI) {
-    console.error(`browser test ${scenario}: ${what} — CI must have it (.ci/setup installs it)`);
-    process.exit(1);
-  }
-  console.log(`SKIPPED browser test ${scenario}: ${what} (run .ci/setup)`);
-  process.exit(SKIP);
-}
-
-if (!scenario || !krhr) {
-  console.error('usage: node run.mjs <scenario> --krhr PATH [--artifacts DIR] [--web DIR] [--docs DIR]');
-  process.exit(2);
-}
-const scenarioFile = join(here, 'scenarios', `${scenario}.mjs`);
-if (!existsSync(scenarioFile)) {
-  console.error(`unknown scenario ${scenario}`);
-  process.exit(2);
-}
-if (!chromiumPresent()) missing(`no chromium at ${CHROMIUM}`);
+if (!chromiumPresent()) missing('browser', scenario, `no chromium at ${CHROMIUM}`);
 try {
   await import('playwright-core');
 } catch {
-  missing('playwright-core is not installed (npm ci at the repository root)');
+  missing('browser', scenario, 'playwright-core is not installed (npm ci at the repository root)');
 }
 const webRoot = web ?? join(here, '..', '..', 'web');
 if (!existsSync(join(webRoot, 'vendor', 'three', 'build', 'three.module.js'))) {
-  missing(`${join(webRoot, 'vendor')} is missing (npm ci at the repository root copies it there)`);
+  missing('browser', scenario, `${join(webRoot, 'vendor')} is missing (npm ci at the repository root copies it there)`);
 }
 
 mkdirSync(artifacts, { recursive: true });
-const { run } = await import(scenarioFile);
+const { run } = await import(file);
 // The station's --duration is only a safety net (every scenario stops its station): long enough
 // for the longest scenario on a loaded machine.
 const STATION_SECONDS = 400;
 let station = null;
 let browser = null;
-let code = 0;
-const started = Date.now();
-try {
+await runScenario('browser', scenario, async (defer) => {
+  // Last out: the station (the current one: a scenario may have restarted it), then the browser.
+  defer(() => station?.stop());
+  defer(() => browser?.close());
   station = await startStation(krhr, { web, duration: STATION_SECONDS });
   browser = await launchBrowser();
   console.log(`browser test ${scenario}: station ${station.base}, chromium ${browser.version()}`);
@@ -80,25 +57,14 @@ try {
       return path;
     },
   });
-  console.log(`browser test ${scenario}: ${checksPassed()} checks passed in ${((Date.now() - started) / 1000).toFixed(1)} s`);
-} catch (e) {
-  if (e instanceof Skip) {
-    console.log(`SKIPPED browser test ${scenario}: ${e.message}`);
-    code = SKIP;
-  } else {
-    console.error(`browser test ${scenario}: ${e.stack || e.message}`);
-    if (station) {
-      // The events and faults it printed, then its last status lines (one a second).
-      const lines = station.output().split('\n');
-      const status = lines.filter((l) => /^t=\s/.test(l));
-      const said = lines.filter((l) => l.trim() && !/^t=\s/.test(l)).join('\n');
-      console.error(`--- krhr output but its status lines (last 4000 characters) ---\n${said.slice(-4000)}`);
-      console.error(`--- krhr's last status lines ---\n${status.slice(-3).join('\n')}`);
-    }
-    code = 1;
-  }
-} finally {
-  await browser?.close().catch(() => {});
-  await station?.stop().catch(() => {});
-}
-process.exit(code);
+}, {
+  onFailure: () => {
+    if (!station) return;
+    // The events and faults it printed, then its last status lines (one a second).
+    const lines = station.output().split('\n');
+    const status = lines.filter((l) => /^t=\s/.test(l));
+    const said = lines.filter((l) => l.trim() && !/^t=\s/.test(l)).join('\n');
+    console.error(`--- krhr output but its status lines (last 4000 characters) ---\n${said.slice(-4000)}`);
+    console.error(`--- krhr's last status lines ---\n${status.slice(-3).join('\n')}`);
+  },
+});

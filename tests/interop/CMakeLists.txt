@@ -1,7 +1,6 @@
 # CANopen interop tests: one CTest entry per scenario in scenarios/. The peers are node-canopen
 # (root node_modules/, npm ci, .ci/setup) on cannelloni UDP tunnels, or a second krhr
 # (sim-drives). Exit code 77 = skipped: node-canopen missing outside CI (under CI=... a failure).
-find_program(KRHR_NODE node)
 set(KRHR_INTEROP_SCENARIOS
   epos4_cyclic      # 3a: bring-up, > 10 s of exchange, SIGTERM, a second start
   epos4_emcy        # 3a: EMCY -> fault 30 naming it
@@ -11,16 +10,6 @@ set(KRHR_INTEROP_SCENARIOS
   krhr_vs_sim       # 3c: krhr against krhr sim-drives, 1 kHz, > 10 s
   scan_check        # 5: krhr drives scan and check
 )
-foreach(scenario IN LISTS KRHR_INTEROP_SCENARIOS)
-  if(KRHR_NODE)
-    add_test(NAME interop_${scenario}
-             COMMAND ${KRHR_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/run.mjs ${scenario}
-                     --krhr $<TARGET_FILE:krhr>)
-  else()
-    add_test(NAME interop_${scenario}
-             COMMAND sh -c "echo 'interop test: node not found (run .ci/setup)'; [ -z \"$CI\" ] && exit 77; exit 1")
-  endif()
-  # Serial: wall-clock 1 kHz processes on 2 cores; their windows tolerate stalls, not a crowd.
-  set_tests_properties(interop_${scenario} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240
-                                                      RUN_SERIAL TRUE LABELS interop)
-endforeach()
+# Serial: wall-clock 1 kHz processes on 2 cores; their windows tolerate stalls, not a crowd.
+krhr_add_node_scenarios(PREFIX interop RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/run.mjs TIMEOUT 240
+                        SCENARIOS ${KRHR_INTEROP_SCENARIOS})
