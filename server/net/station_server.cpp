@@ -414,14 +414,21 @@ bool StationServer::enqueue_locked(controller::Command& command, const CommandDo
   return false;
 }
 
-void StationServer::submit(controller::Command command, CommandDone done) {
+void StationServer::queue_command(controller::Command& command, const CommandDone& done,
+                                  const std::function<bool(controller::Command&)>& attach) {
   {
+    // A payload and its command are pushed under one lock, so that payloads reach the control
+    // thread in the order of their commands.
     std::lock_guard lock(mutex_);
-    if (enqueue_locked(command, done)) return;
+    if ((!attach || attach(command)) && enqueue_locked(command, done)) return;
   }
   CommandOutcome o;
   o.kind = CommandOutcome::Kind::kQueueFull;
   done(o);
+}
+
+void StationServer::submit(controller::Command command, CommandDone done) {
+  queue_command(command, done);
 }
 
 void StationServer::sim_fault(const std::shared_ptr<WebSocketSession>& s, const ParsedCommand& pc) {
@@ -441,16 +448,11 @@ void StationServer::sim_fault(const std::shared_ptr<WebSocketSession>& s, const 
         encode_ack(id, {{"simulation", true}, {"fault", what}})));
   };
   log("simulation: client " + std::to_string(s->id()) + " (" + s->remote() + ") injects " + what);
-  {
-    // The fault and its command are pushed under one lock, like parameter updates.
-    std::lock_guard lock(mutex_);
+  queue_command(command, done, [&](controller::Command& c) {
     fault.id = next_sim_fault_id_++;
-    command.sim_fault_id = fault.id;
-    if (channels_.sim_faults.push(fault) && enqueue_locked(command, done)) return;
-  }
-  CommandOutcome o;
-  o.kind = CommandOutcome::Kind::kQueueFull;
-  done(o);
+    c.sim_fault_id = fault.id;
+    return channels_.sim_faults.push(fault);
+  });
 }
 
 void StationServer::submit_params(controller::ParamUpdate update, rt::Actor actor,
@@ -458,17 +460,11 @@ void StationServer::submit_params(controller::ParamUpdate update, rt::Actor acto
   controller::Command command;
   command.kind = controller::CommandKind::kSetParams;
   command.actor = actor;
-  {
-    // The update and its command are pushed under one lock, so they reach the control thread
-    // in the same order as other updates and their commands.
-    std::lock_guard lock(mutex_);
+  queue_command(command, done, [&](controller::Command& c) {
     update.id = next_param_update_id_++;
-    command.param_update_id = update.id;
-    if (channels_.param_updates.push(update) && enqueue_locked(command, done)) return;
-  }
-  CommandOutcome o;
-  o.kind = CommandOutcome::Kind::kQueueFull;
-  done(o);
+    c.param_update_id = update.id;
+    return channels_.param_updates.push(update);
+  });
 }
 
 std::optional<store::StoreHealth> StationServer::store_health() const {

@@ -151,6 +151,10 @@ class StationServer final : private SessionHost, private ApiBackend {
 
   // Assigns the command its id, records `done` and pushes it; false when the ring is full.
   bool enqueue_locked(controller::Command& command, const CommandDone& done);
+  // Queues `command` (and, under the same lock, the payload that `attach` pushes and names in
+  // the command); answers kQueueFull through `done` when a queue is full.
+  void queue_command(controller::Command& command, const CommandDone& done,
+                     const std::function<bool(controller::Command&)>& attach = {});
   void take_control(const std::shared_ptr<WebSocketSession>& s, std::uint64_t client_command_id);
   // sim_fault from the operator: the spec parsed against the drive plan, staged, applied.
   void sim_fault(const std::shared_ptr<WebSocketSession>& s, const ParsedCommand& pc);
