@@ -21,7 +21,7 @@ void BM_ControllerCycle(benchmark::State& state) {
   pose.p = g.home_p;
   (void)kin::solve_ik_gripper(g, pose, g.grip_g0, 0.0, g.beta_nom[2], home);
   controller::Controller c(g, controller::ControllerConfig{});
-  controller::DriveFeedback fb;
+  controller::RobotFeedback fb;
   fb.theta = home.theta;
   fb.enabled.fill(true);
   fb.fresh.fill(true);

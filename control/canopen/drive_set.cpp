@@ -404,9 +404,9 @@ void DriveSet::finish_collect() noexcept {
   }
 }
 
-CommandResult DriveSet::send_commands(std::span<const double> torques_Nm,
-                                      std::span<const std::uint16_t> controlwords) noexcept {
-  if (torques_Nm.size() != count_ || controlwords.size() != count_) return CommandResult::kBadInput;
+SendResult DriveSet::send_commands(std::span<const double> torques_Nm,
+                                   std::span<const std::uint16_t> controlwords) noexcept {
+  if (torques_Nm.size() != count_ || controlwords.size() != count_) return SendResult::kBadInput;
   const std::uint64_t failures_before = send_failures_;
   bool bad = false;
   for (std::size_t i = 0; i < count_; ++i) {
@@ -422,11 +422,11 @@ CommandResult DriveSet::send_commands(std::span<const double> torques_Nm,
     store_le<std::int16_t>(&f.data[2], units_.Nm_to_permille(t));
     send_on(drives_[i].bus, f);
   }
-  if (send_failures_ != failures_before) return CommandResult::kSendFailed;
-  return bad ? CommandResult::kBadInput : CommandResult::kOk;
+  if (send_failures_ != failures_before) return SendResult::kSendFailed;
+  return bad ? SendResult::kBadInput : SendResult::kOk;
 }
 
-CommandResult DriveSet::send_commands(std::span<const double> torques_Nm) noexcept {
+SendResult DriveSet::send_commands(std::span<const double> torques_Nm) noexcept {
   return send_commands(torques_Nm, controlwords());
 }
 

@@ -76,7 +76,8 @@ enum class CollectResult : std::uint8_t {
   kFault,     // a drive has a host-side fault or is in fault (see feedback())
 };
 
-enum class CommandResult : std::uint8_t {
+// What send_commands() did with the torques of one cycle.
+enum class SendResult : std::uint8_t {
   kOk,
   kBadInput,    // wrong span sizes (nothing sent) or a non-finite torque (sent as 0)
   kSendFailed,  // at least one RPDO was not sent (events tell which)
@@ -118,10 +119,10 @@ class DriveSet {
   void begin_cycle() noexcept;
   // Each bus waits until its deadline from the schedule.
   [[nodiscard]] CollectResult collect_feedback() noexcept;
-  [[nodiscard]] CommandResult send_commands(std::span<const double> torques_Nm,
-                                            std::span<const std::uint16_t> controlwords) noexcept;
+  [[nodiscard]] SendResult send_commands(std::span<const double> torques_Nm,
+                                         std::span<const std::uint16_t> controlwords) noexcept;
   // With the controlwords of the CiA 402 proxies.
-  [[nodiscard]] CommandResult send_commands(std::span<const double> torques_Nm) noexcept;
+  [[nodiscard]] SendResult send_commands(std::span<const double> torques_Nm) noexcept;
 
   [[nodiscard]] std::span<const DriveFeedback> feedback() const noexcept {
     return {feedback_.data(), count_};

@@ -11,7 +11,7 @@
 namespace krhr::controller {
 namespace {
 
-bool any_drive_faulted(const DriveFeedback& fb) noexcept {
+bool any_drive_faulted(const RobotFeedback& fb) noexcept {
   return std::any_of(fb.faulted.begin(), fb.faulted.end(), [](bool f) { return f; });
 }
 
@@ -132,7 +132,7 @@ void Controller::raise_fault(FaultCode code, double t_s, EventSink& events,
   status_.enabling = false;
 }
 
-void Controller::raise_drive_fault(const DriveFeedback& fb, double t_s,
+void Controller::raise_drive_fault(const RobotFeedback& fb, double t_s,
                                    EventSink& events) noexcept {
   const auto first = std::find(fb.faulted.begin(), fb.faulted.end(), true);
   if (first == fb.faulted.end()) return raise_fault(FaultCode::kDriveFault, t_s, events);
@@ -348,11 +348,11 @@ void Controller::set_params(const Command& c, double t_s, CommandResult& r,
   }
 }
 
-bool Controller::all_enabled(const DriveFeedback& fb) const noexcept {
+bool Controller::all_enabled(const RobotFeedback& fb) const noexcept {
   return std::all_of(fb.enabled.begin(), fb.enabled.end(), [](bool e) { return e; });
 }
 
-void Controller::begin_motion(const DriveFeedback& fb) noexcept {
+void Controller::begin_motion(const RobotFeedback& fb) noexcept {
   margin_floor_ = std::min(params_[ParamId::kMarginStop], walls_.worst_margin - 0.02);
   status_.reference = fb.theta;
   hold_pose_ = measured_.pose;
@@ -371,7 +371,7 @@ void Controller::ramp_gripper(double dt_s) noexcept {
   status_.offset_reference_m -= std::clamp(status_.offset_reference_m, -step, step);
 }
 
-void Controller::hold_law(double dt_s, const DriveFeedback& fb, kin::Theta& torque,
+void Controller::hold_law(double dt_s, const RobotFeedback& fb, kin::Theta& torque,
                           bool candidate_solved) noexcept {
   kin::Theta reference_rate = kin::Theta::Zero();
   if (candidate_solved || kin::solve_ik_gripper(geometry_, hold_pose_, status_.gripper_reference_m,
@@ -392,7 +392,7 @@ void Controller::hold_law(double dt_s, const DriveFeedback& fb, kin::Theta& torq
            params_[ParamId::kHoldDamping] * (fb.theta_dot - reference_rate) + status_.gravity_Nm;
 }
 
-void Controller::guide_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
+void Controller::guide_law(const RobotFeedback& fb, kin::Theta& torque) noexcept {
   if (kin::solve_ik_gripper(geometry_, measured_.pose, status_.gripper_reference_m,
                             status_.offset_reference_m, status_.beta3_target,
                             candidate_) == kin::KinStatus::kOk) {
@@ -418,7 +418,7 @@ void Controller::guide_law(const DriveFeedback& fb, kin::Theta& torque) noexcept
            redundancy_damping(fb, params_[ParamId::kRedundancyDamping]);
 }
 
-kin::Theta Controller::redundancy_damping(const DriveFeedback& fb, double gain_Nms) noexcept {
+kin::Theta Controller::redundancy_damping(const RobotFeedback& fb, double gain_Nms) noexcept {
   // The joint motion that moves the platform with beta held fixed; the rest of theta_dot only
   // turns the redundant links. Damping that rest steadies beta without resisting the operator.
   kin::Theta pose_rates;
@@ -429,7 +429,7 @@ kin::Theta Controller::redundancy_damping(const DriveFeedback& fb, double gain_N
   return -gain_Nms * (fb.theta_dot - pose_rates);
 }
 
-void Controller::stop_law(const DriveFeedback& fb, kin::Theta& torque) noexcept {
+void Controller::stop_law(const RobotFeedback& fb, kin::Theta& torque) noexcept {
   // Damped stop: no stiffness on the pose, damping only; the redundant angles stay pulled to
   // their targets, since nothing else keeps the platform out of a type II singularity. Only the
   // configuration's stop gains: no live parameter can weaken the stop.
@@ -444,7 +444,7 @@ void Controller::stop_law(const DriveFeedback& fb, kin::Theta& torque) noexcept 
   }
 }
 
-void Controller::supervise(double t_s, double dt_s, const DriveFeedback& fb,
+void Controller::supervise(double t_s, double dt_s, const RobotFeedback& fb,
                            EventSink& events) noexcept {
   (void)dt_s;
   const Mode mode = status_.mode;
@@ -527,7 +527,7 @@ void Controller::finish_torque(double dt_s, const kin::Theta& wanted, bool stopp
   out.torque_Nm = tau;
 }
 
-void Controller::cycle(double t_s, double dt_s, const DriveFeedback& fb, ControllerOutput& out,
+void Controller::cycle(double t_s, double dt_s, const RobotFeedback& fb, ControllerOutput& out,
                        EventSink& events) noexcept {
   last_positions_known_ = fb.positions_known;
   const bool finite = fb.theta.allFinite() && fb.theta_dot.allFinite();

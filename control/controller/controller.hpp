@@ -67,7 +67,7 @@ class Controller {
                EventSink& events) noexcept;
 
   // One control period: feedback in, torques and the drive request out.
-  void cycle(double t_s, double dt_s, const DriveFeedback& feedback, ControllerOutput& output,
+  void cycle(double t_s, double dt_s, const RobotFeedback& feedback, ControllerOutput& output,
              EventSink& events) noexcept;
 
   [[nodiscard]] const ControllerStatus& status() const noexcept { return status_; }
@@ -89,7 +89,7 @@ class Controller {
   void raise_fault(FaultCode code, double t_s, EventSink& events,
                    const FaultDetail& detail = {}) noexcept;
   // Fault 30, naming the first faulted joint and its latest EMCY.
-  void raise_drive_fault(const DriveFeedback& fb, double t_s, EventSink& events) noexcept;
+  void raise_drive_fault(const RobotFeedback& fb, double t_s, EventSink& events) noexcept;
   // Whether `value` may be given to `id` when the other values are `set` (both set_param and
   // a whole parameter update go through it).
   [[nodiscard]] ParamCheck check_param_change(const ParamSet& set, ParamId id,
@@ -97,34 +97,34 @@ class Controller {
   void set_params(const Command& command, double t_s, CommandResult& result,
                   EventSink& events) noexcept;
   void apply_param(ParamId id, double value, double t_s, EventSink& events) noexcept;
-  void begin_motion(const DriveFeedback& feedback) noexcept;
+  void begin_motion(const RobotFeedback& feedback) noexcept;
   // `candidate_solved`: candidate_ already holds the IK of hold_pose_ with this cycle's gripper
   // and beta_3 references (the jog checked its step with it), so it is not solved again.
-  void hold_law(double dt_s, const DriveFeedback& feedback, kin::Theta& torque,
+  void hold_law(double dt_s, const RobotFeedback& feedback, kin::Theta& torque,
                 bool candidate_solved = false) noexcept;
   void motion_command(const Command& command, double t_s, CommandResult& result,
                       EventSink& events) noexcept;
   void start_path(const Command& command, double t_s, CommandResult& result,
                   EventSink& events) noexcept;
-  void jog_law(double t_s, double dt_s, const DriveFeedback& feedback, kin::Theta& torque,
+  void jog_law(double t_s, double dt_s, const RobotFeedback& feedback, kin::Theta& torque,
                EventSink& events) noexcept;
-  void playback_law(double t_s, double dt_s, const DriveFeedback& feedback, kin::Theta& torque,
+  void playback_law(double t_s, double dt_s, const RobotFeedback& feedback, kin::Theta& torque,
                     EventSink& events) noexcept;
   // Solves `next` into candidate_ and says whether the jog may go there.
   [[nodiscard]] bool jog_step_allowed(const kin::Pose& next) noexcept;
   void publish_playback() noexcept;
   void operator_event(double t_s, std::string_view name, std::string_view text,
                       EventSink& events) noexcept;
-  void guide_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
-  void stop_law(const DriveFeedback& feedback, kin::Theta& torque) noexcept;
-  [[nodiscard]] kin::Theta redundancy_damping(const DriveFeedback& feedback,
+  void guide_law(const RobotFeedback& feedback, kin::Theta& torque) noexcept;
+  void stop_law(const RobotFeedback& feedback, kin::Theta& torque) noexcept;
+  [[nodiscard]] kin::Theta redundancy_damping(const RobotFeedback& feedback,
                                               double gain_Nms) noexcept;
-  void supervise(double t_s, double dt_s, const DriveFeedback& feedback,
+  void supervise(double t_s, double dt_s, const RobotFeedback& feedback,
                  EventSink& events) noexcept;
   void finish_torque(double dt_s, const kin::Theta& wanted, bool stopping,
                      ControllerOutput& output) noexcept;
   void ramp_gripper(double dt_s) noexcept;
-  [[nodiscard]] bool all_enabled(const DriveFeedback& feedback) const noexcept;
+  [[nodiscard]] bool all_enabled(const RobotFeedback& feedback) const noexcept;
 
   const kin::Geometry geometry_;
   const ControllerConfig config_;

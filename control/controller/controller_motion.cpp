@@ -187,7 +187,7 @@ bool Controller::jog_step_allowed(const kin::Pose& next) noexcept {
   return margin >= params_[ParamId::kMarginWarn] || margin >= walls_.worst_margin;
 }
 
-void Controller::jog_law(double t_s, double dt_s, const DriveFeedback& fb, kin::Theta& torque,
+void Controller::jog_law(double t_s, double dt_s, const RobotFeedback& fb, kin::Theta& torque,
                          EventSink& events) noexcept {
   const bool expired = t_s - heartbeat_t_s_ > config_.heartbeat_timeout_s;
   if (expired && !deadman_reported_ && !jog_.stopping) {
@@ -254,7 +254,7 @@ void Controller::jog_law(double t_s, double dt_s, const DriveFeedback& fb, kin::
   }
 }
 
-void Controller::playback_law(double t_s, double dt_s, const DriveFeedback& fb, kin::Theta& torque,
+void Controller::playback_law(double t_s, double dt_s, const RobotFeedback& fb, kin::Theta& torque,
                               EventSink& events) noexcept {
   if (runner_.path().hold_to_run && t_s - heartbeat_t_s_ > config_.heartbeat_timeout_s &&
       (runner_.state() == trajectory::RunState::kRunning ||

@@ -8,9 +8,10 @@
 
 namespace krhr::controller {
 
-// What the drive layer tells the controller each cycle (real CANopen drives and simulated
-// ones look the same from here).
-struct DriveFeedback {
+// What the drive layer tells the controller each cycle about the whole robot: the nine joints
+// and the state of their drives and buses (one drive's own reading is canopen::DriveFeedback).
+// Real CANopen drives and simulated ones look the same from here.
+struct RobotFeedback {
   kin::Theta theta = kin::Theta::Zero();        // joint angles [rad]
   kin::Theta theta_dot = kin::Theta::Zero();    // joint rates [rad/s]
   std::array<bool, 9> fresh{};                  // feedback of this cycle arrived

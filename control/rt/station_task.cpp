@@ -64,7 +64,7 @@ void StationTask::forward_drive_events(double t_s) noexcept {
   }
 }
 
-void StationTask::collect(const CycleInfo& info, controller::DriveFeedback& fb) noexcept {
+void StationTask::collect(const CycleInfo& info, controller::RobotFeedback& fb) noexcept {
   drives_.begin_cycle();
   (void)drives_.collect_feedback();
   if (reference_at_parking_ && !drives_.positions_referenced()) {

@@ -36,7 +36,7 @@ class StationTask final : public CycleTask {
 
  private:
   class Sink;
-  void collect(const CycleInfo& info, controller::DriveFeedback& fb) noexcept;
+  void collect(const CycleInfo& info, controller::RobotFeedback& fb) noexcept;
   void forward_drive_events(double t_s) noexcept;
   void apply_commands(double t_s) noexcept;
   void apply_drive_request(controller::DriveRequest request) noexcept;
@@ -49,7 +49,7 @@ class StationTask final : public CycleTask {
   sim::SimulatedRobot* sim_;
   StationChannels& channels_;
   bool reference_at_parking_;
-  controller::DriveFeedback feedback_;
+  controller::RobotFeedback feedback_;
   SimFaultSchedule sim_faults_;
   sim::SimFault staged_fault_;
   controller::ControllerOutput output_;

@@ -352,7 +352,7 @@ TEST_F(DriveSetTest, CommandsAreOneRpdoPerDriveWithControlwordAndPerMilleTorque)
     cw[i] = static_cast<std::uint16_t>(0x0F + i);
   }
   torque[8] = -1.03;
-  EXPECT_EQ(set->send_commands(torque, cw), CommandResult::kOk);
+  EXPECT_EQ(set->send_commands(torque, cw), SendResult::kOk);
   for (std::size_t i = 0; i < 9; ++i) {
     EXPECT_EQ(drives[i]->pending_cw, 0x0F + i);
     EXPECT_EQ(drives[i]->last_torque, i == 8 ? -2008 : static_cast<std::int16_t>(100 * i)) << i;
@@ -365,19 +365,19 @@ TEST_F(DriveSetTest, CommandsAreOneRpdoPerDriveWithControlwordAndPerMilleTorque)
 TEST_F(DriveSetTest, BadCommandsAreRefusedOrZeroed) {
   std::array<double, 3> short_span{};
   const auto rpdos_before = drives[0]->rpdos;
-  EXPECT_EQ(set->send_commands(short_span), CommandResult::kBadInput);
+  EXPECT_EQ(set->send_commands(short_span), SendResult::kBadInput);
   EXPECT_EQ(drives[0]->rpdos, rpdos_before);
   std::array<double, 9> torque{};
   torque[1] = std::nan("");
   drives[1]->last_torque = 77;
-  EXPECT_EQ(set->send_commands(torque), CommandResult::kBadInput);
+  EXPECT_EQ(set->send_commands(torque), SendResult::kBadInput);
   EXPECT_EQ(drives[1]->last_torque, 0);
 }
 
 TEST_F(DriveSetTest, FailedSendIsCountedAndReported) {
   set->begin_cycle();
   buses[0]->send_result = can::SendResult::kTxQueueFull;
-  EXPECT_EQ(set->send_commands(zero_torques), CommandResult::kSendFailed);
+  EXPECT_EQ(set->send_commands(zero_torques), SendResult::kSendFailed);
   EXPECT_EQ(set->send_failures(), 3u);
   EXPECT_TRUE(has_event(DriveEventKind::kSendFailed, 0));
 }
