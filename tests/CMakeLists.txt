@@ -83,6 +83,13 @@ set(KRHR_TSAN_TEST_FOLDERS rt can store server app CACHE STRING
 option(KRHR_THREADED_TESTS_IN_TSAN_ONLY
        "With KRHR_CI_STAGES: KRHR_TSAN_TEST_FOLDERS are built and run by the TSan stage only" OFF)
 
+# The include rules between modules (docs/architecture.md), over the source tree; once, in the
+# tree that holds every folder (not in the stages that build some).
+if(NOT KRHR_TEST_FOLDERS)
+  add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                                 -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+endif()
+
 add_subdirectory(support)
 set(krhr_test_folders kinematics can canopen sim controller trajectory rt station store export
                       server app fuzz browser ecosystem interop tls)
