@@ -349,24 +349,16 @@ store::Waypoint parse_waypoint(const json& w, std::size_t index, const SessionAp
                                           number_text(o.grip_max_m) + " m");
   }
   out.dwell_s = optional_number(w, prefix, "dwell", "a time in s").value_or(0.0);
-  if (!(out.dwell_s >= 0 && out.dwell_s <= program_rules::kMaxDwell_s)) {
-    throw invalid(prefix + "dwell", prefix + "dwell must be >= 0 s and <= " +
-                                        number_text(program_rules::kMaxDwell_s) + " s, not " +
-                                        number_text(out.dwell_s));
+  if (auto p = program_rules::dwell_problem(prefix + "dwell", out.dwell_s)) {
+    throw invalid(prefix + "dwell", *p);
   }
   out.speed_m_s = optional_number(w, prefix, "speed", "a speed in m/s or null");
-  if (out.speed_m_s && !(*out.speed_m_s > 0 && *out.speed_m_s <= program_rules::kMaxSpeed_m_s)) {
-    throw invalid(prefix + "speed",
-                  prefix +
-                      "speed must be > 0 m/s and <= " + number_text(program_rules::kMaxSpeed_m_s) +
-                      " m/s or null (the default), not " + number_text(*out.speed_m_s));
+  if (auto p = program_rules::speed_problem(prefix + "speed", out.speed_m_s)) {
+    throw invalid(prefix + "speed", *p);
   }
   out.blend_m = optional_number(w, prefix, "blend", "a radius in m or null");
-  if (out.blend_m && !(*out.blend_m >= 0 && *out.blend_m <= program_rules::kMaxBlend_m)) {
-    throw invalid(prefix + "blend",
-                  prefix +
-                      "blend must be >= 0 m and <= " + number_text(program_rules::kMaxBlend_m) +
-                      " m or null (stop at it), not " + number_text(*out.blend_m));
+  if (auto p = program_rules::blend_problem(prefix + "blend", out.blend_m)) {
+    throw invalid(prefix + "blend", *p);
   }
   if (program_rules::dwells_and_blends(out.dwell_s, out.blend_m.value_or(0))) {
     throw invalid(prefix + "blend",

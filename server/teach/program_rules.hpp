@@ -24,6 +24,13 @@ inline constexpr double kMaxBlend_m = 0.5;    // a waypoint's blend radius (>= 0
 [[nodiscard]] std::optional<std::string> name_problem(std::string_view field,
                                                       std::string_view name);
 [[nodiscard]] std::optional<std::string> waypoint_count_problem(std::size_t count);
+// A waypoint's dwell (0..kMaxDwell_s), own speed (null, or > 0 and <= kMaxSpeed_m_s) and blend
+// radius (null, or 0..kMaxBlend_m); `field` is the full name ("waypoints[2].dwell").
+[[nodiscard]] std::optional<std::string> dwell_problem(const std::string& field, double dwell_s);
+[[nodiscard]] std::optional<std::string> speed_problem(const std::string& field,
+                                                       std::optional<double> speed_m_s);
+[[nodiscard]] std::optional<std::string> blend_problem(const std::string& field,
+                                                       std::optional<double> blend_m);
 // dwell and blend at once: a waypoint either stops for a while or is passed by.
 [[nodiscard]] bool dwells_and_blends(double dwell_s, double blend_m);
 
